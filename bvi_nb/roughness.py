@@ -1,0 +1,592 @@
+"""Bridge-surface roughness: PSD models and random profiles (paper eqs. 1-3).
+
+Conventions
+-----------
+* Spatial frequency ``f`` in cycle/m; circular spatial frequency ``w = 2 pi f`` in rad/m.
+* PSDs are **one-sided**: ``G(f)`` in m^3/cycle (= m^2 per cycle/m), so that the profile
+  variance is ``integral G(f) df`` over the band (paper eq. 1); the circular form is
+  ``G(w) = G(f) / (2 pi)`` in m^3/rad (paper eq. 2).
+* Elevation ``r(x)`` in m, upward positive; ``slope`` is ``dr/dx`` (dimensionless), so the
+  rate seen by a vehicle at speed ``v`` is ``dr/dt = v dr/dx``.
+
+Sampling (Shinozuka's spectral representation, paper eq. 3)
+-----------------------------------------------------------
+``r(x) = sum_n A_n cos(2 pi f_n x + phi_n)``, ``A_n = sqrt(2 G(f_n) df)``, ``f_n = n df``,
+``n = 0 .. N-1`` (the ``n = 0`` term is zero), ``phi_n`` independent and uniform on
+``[0, 2 pi)``. This is eq. (3) written in cycle/m: ``sqrt(2) (G(w_n) dw)^(1/2)`` with the
+one-sided circular PSD ``G(w) = G(f)/(2 pi)`` and ``dw = 2 pi df`` gives the same ``A_n``.
+
+The frequency grid is tied to the spatial grid ``x_m = m dx``: ``df = 1 / (2 N dx)``, so one
+period ``1/df`` holds exactly ``M = 2N`` grid points -- the paper's anti-aliasing bound
+``M >= 2N`` met with equality -- and the series runs up to the Nyquist frequency
+``1/(2 dx)``; terms above the PSD's upper cut-off are zero. Two consequences are checked
+with a clear ``ValueError``: the PSD's upper cut-off must not exceed the Nyquist frequency
+(otherwise fewer than ``2N`` points per period would carry ``N`` non-zero terms: aliasing),
+and the period ``2 N dx`` must be at least the requested length (otherwise the profile
+repeats itself along the bridge).
+
+``method="sum"`` evaluates the cosine series directly (vectorised over samples as two
+matrix products); ``method="fft"`` evaluates the same series with one real inverse FFT of
+length ``2N`` per sample (Shinozuka & Deodatis 1991); both use the same phases, so they
+agree to rounding. Slopes come from the analytic derivative of the series, not from
+finite differences.
+
+Seeds
+-----
+Sample ``k`` (counted from 0 over a whole study) draws its ``N`` phases from
+``numpy.random.default_rng(SeedSequence(seed, spawn_key=(k,)))`` -- the ``k``-th child of
+``SeedSequence(seed)``. A chunk of samples ``k .. k+m-1`` can therefore be regenerated alone
+with ``sample(..., n_samples=m, start=k)`` and is identical to the same rows of a larger
+set.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.fft
+from scipy.interpolate import CubicHermiteSpline
+
+__all__ = [
+    "HondaPSD",
+    "ISO8608PSD",
+    "Profiles",
+    "honda",
+    "iso8608",
+    "sample",
+    "HONDA_CONDITIONS",
+    "ISO8608_CLASSES",
+    "PAPER_PAVEMENTS",
+    "DEFAULT_F_MIN",
+    "DEFAULT_F_MAX",
+]
+
+#: Default lower cut-off [cycle/m]: 20 m wavelength (our assumption, see :func:`honda`).
+DEFAULT_F_MIN = 0.05
+#: Default upper cut-off [cycle/m]: ~0.3 m wavelength (our assumption, see :func:`honda`).
+DEFAULT_F_MAX = 3.3
+#: ISO 8608 reference spatial frequency n0 [cycle/m].
+ISO_N0 = 0.1
+
+#: ISO 8608 classes: geometric centre of each band of Gd(n0) [m^3/cycle], n0 = 0.1 cycle/m.
+ISO8608_CLASSES: dict[str, float] = {
+    "A": 16e-6,
+    "B": 64e-6,
+    "C": 256e-6,
+    "D": 1024e-6,
+    "E": 4096e-6,
+    "F": 16384e-6,
+    "G": 65536e-6,
+    "H": 262144e-6,
+}
+#: ISO 8608 band limits of Gd(n0) [m^3/cycle] (lower, upper); class H is open above.
+ISO8608_BANDS: dict[str, tuple[float, float]] = {
+    c: (g / 2.0, g * 2.0 if c != "H" else np.inf) for c, g in ISO8608_CLASSES.items()
+}
+
+#: Honda et al. (1982) pavement conditions mapped onto ISO 8608 classes (our assumption).
+HONDA_CONDITIONS: dict[str, str] = {
+    "very good": "A",
+    "good": "B",
+    "ordinary": "C",
+    "damaged": "D",
+}
+#: The seed paper's two pavements mapped onto Honda conditions (our assumption).
+PAPER_PAVEMENTS: dict[str, str] = {"normal": "ordinary", "damaged": "damaged"}
+
+
+def _check_band(f_min: float, f_max: float) -> None:
+    if not (np.isfinite(f_min) and np.isfinite(f_max)):
+        raise ValueError(f"cut-off frequencies must be finite, got {f_min}, {f_max} cycle/m")
+    if f_min <= 0:
+        raise ValueError(f"f_min must be > 0 cycle/m (power law diverges at 0), got {f_min}")
+    if f_min >= f_max:
+        raise ValueError(f"need f_min < f_max, got f_min={f_min} >= f_max={f_max} cycle/m")
+
+
+def _power_law_integral(coef: float, exponent: float, f_min: float, f_max: float) -> float:
+    """Integral of ``coef * f**-exponent`` over ``[f_min, f_max]``."""
+    if np.isclose(exponent, 1.0):
+        return coef * np.log(f_max / f_min)
+    p = 1.0 - exponent
+    return coef * (f_max**p - f_min**p) / p
+
+
+class _PowerLawPSD:
+    """Shared behaviour of the band-limited power-law PSDs (callable, circular, variance)."""
+
+    f_min: float
+    f_max: float
+
+    def _coefficient_exponent(self) -> tuple[float, float]:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def __call__(self, f: np.ndarray | float) -> np.ndarray:
+        """One-sided PSD ``G(f)`` [m^3/cycle] at spatial frequency ``f`` [cycle/m] (eq. 1).
+
+        Zero outside ``f_min < f < f_max`` (the cut-offs themselves included as zero only
+        when exactly on them is irrelevant for integrals; we keep ``f_min <= f <= f_max``).
+        """
+        f = np.asarray(f, dtype=float)
+        coef, exponent = self._coefficient_exponent()
+        inside = (f >= self.f_min) & (f <= self.f_max)
+        out = np.zeros_like(f)
+        out[inside] = coef * f[inside] ** (-exponent)
+        return out
+
+    def circular(self, omega: np.ndarray | float) -> np.ndarray:
+        """One-sided PSD ``G(w) = G(f)/(2 pi)`` [m^3/rad] at ``w`` [rad/m] (eq. 2)."""
+        omega = np.asarray(omega, dtype=float)
+        return self(omega / (2 * np.pi)) / (2 * np.pi)
+
+    def variance(self) -> float:
+        """Profile variance ``integral G(f) df`` over the band [m^2]."""
+        coef, exponent = self._coefficient_exponent()
+        return float(_power_law_integral(coef, exponent, self.f_min, self.f_max))
+
+    def std(self) -> float:
+        """Profile standard deviation (root of :meth:`variance`) [m]."""
+        return float(np.sqrt(self.variance()))
+
+
+@dataclass(frozen=True)
+class HondaPSD(_PowerLawPSD):
+    """Honda et al. (1982) roughness PSD ``G(f) = a f^-b`` on ``f_min <= f <= f_max``.
+
+    Paper eq. (1).
+
+    Parameters
+    ----------
+    a : float
+        Roughness coefficient [m^3/cycle at f = 1 cycle/m], i.e. ``G(1 cycle/m)``; > 0.
+    b : float
+        Exponent (dimensionless), 1.94 in the paper.
+    f_min, f_max : float
+        Cut-off spatial frequencies [cycle/m], ``0 < f_min < f_max``.
+    """
+
+    a: float
+    b: float = 1.94
+    f_min: float = DEFAULT_F_MIN
+    f_max: float = DEFAULT_F_MAX
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.a) or self.a <= 0:
+            raise ValueError(f"roughness coefficient a must be > 0 m^3/cycle, got {self.a}")
+        if not np.isfinite(self.b) or self.b <= 0:
+            raise ValueError(f"exponent b must be > 0, got {self.b}")
+        _check_band(self.f_min, self.f_max)
+
+    def _coefficient_exponent(self) -> tuple[float, float]:
+        return self.a, self.b
+
+    def gd0(self, n0: float = ISO_N0) -> float:
+        """``G(n0)`` [m^3/cycle] at the ISO 8608 reference frequency ``n0`` [cycle/m]."""
+        return float(self.a * n0 ** (-self.b))
+
+    def iso_class(self) -> str:
+        """ISO 8608 class whose band holds ``G(n0 = 0.1 cycle/m)``."""
+        return iso_class_of(self.gd0())
+
+
+@dataclass(frozen=True)
+class ISO8608PSD(_PowerLawPSD):
+    """ISO 8608 roughness PSD ``G(f) = Gd(n0) (f/n0)^-w`` on ``f_min <= f <= f_max``.
+
+    Parameters
+    ----------
+    gd0 : float
+        ``Gd(n0)`` [m^3/cycle], the PSD at the reference frequency ``n0``; > 0.
+    waviness : float
+        Exponent ``w`` (dimensionless), 2 in ISO 8608.
+    n0 : float
+        Reference spatial frequency [cycle/m], 0.1 in ISO 8608.
+    f_min, f_max : float
+        Cut-off spatial frequencies [cycle/m]. ISO 8608 itself covers 0.011-2.83 cycle/m;
+        our default is the same bridge-relevant band as :class:`HondaPSD` (0.05-3.3).
+    """
+
+    gd0: float
+    waviness: float = 2.0
+    n0: float = ISO_N0
+    f_min: float = DEFAULT_F_MIN
+    f_max: float = DEFAULT_F_MAX
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.gd0) or self.gd0 <= 0:
+            raise ValueError(f"Gd(n0) must be > 0 m^3/cycle, got {self.gd0}")
+        if not np.isfinite(self.waviness) or self.waviness <= 0:
+            raise ValueError(f"waviness must be > 0, got {self.waviness}")
+        if not np.isfinite(self.n0) or self.n0 <= 0:
+            raise ValueError(f"n0 must be > 0 cycle/m, got {self.n0}")
+        _check_band(self.f_min, self.f_max)
+
+    def _coefficient_exponent(self) -> tuple[float, float]:
+        return self.gd0 * self.n0**self.waviness, self.waviness
+
+    def iso_class(self) -> str:
+        """ISO 8608 class whose band holds ``G(n0 = 0.1 cycle/m)``."""
+        return iso_class_of(self.gd0 * (ISO_N0 / self.n0) ** (-self.waviness))
+
+
+def iso_class_of(gd0: float) -> str:
+    """ISO 8608 class (``"A"`` .. ``"H"``) of a PSD level ``Gd(0.1 cycle/m)`` [m^3/cycle].
+
+    Bands are half-open ``[lower, upper)``; values below class A's lower limit
+    (8e-6 m^3) are reported as ``"A"``.
+    """
+    if not np.isfinite(gd0) or gd0 <= 0:
+        raise ValueError(f"Gd(n0) must be > 0 m^3/cycle, got {gd0}")
+    for cls, (_, upper) in ISO8608_BANDS.items():
+        if gd0 < upper:
+            return cls
+    return "H"  # pragma: no cover - H is open above
+
+
+def iso8608(cls: str, *, f_min: float = DEFAULT_F_MIN, f_max: float = DEFAULT_F_MAX
+            ) -> ISO8608PSD:
+    """ISO 8608 class preset (``"A"`` .. ``"H"``).
+
+    Uses the **geometric centre** of each class band of ``Gd(n0)`` (A 16e-6 ... H 262144e-6
+    m^3/cycle), ``n0 = 0.1`` cycle/m and waviness ``w = 2``. Other tools use the arithmetic
+    centre or the upper limit; we use the geometric centre, which is the class value quoted
+    in ISO 8608 tables.
+
+    Parameters
+    ----------
+    cls : str
+        Class letter, case-insensitive.
+    f_min, f_max : float
+        Cut-offs [cycle/m].
+    """
+    key = str(cls).strip().upper()
+    if key not in ISO8608_CLASSES:
+        raise ValueError(f"unknown ISO 8608 class {cls!r}; choose one of {list(ISO8608_CLASSES)}")
+    return ISO8608PSD(ISO8608_CLASSES[key], f_min=f_min, f_max=f_max)
+
+
+def honda(condition: str, *, b: float = 1.94, f_min: float = DEFAULT_F_MIN,
+          f_max: float = DEFAULT_F_MAX) -> HondaPSD:
+    """Honda et al. (1982) pavement preset.
+
+    Honda's numerical values of ``a`` and the cut-offs are not in the seed paper and the
+    original could not be consulted, so these presets are **our assumption**, derived as
+    follows: the four conditions are mapped onto ISO 8608 classes at the reference
+    frequency ``n0 = 0.1`` cycle/m -- "very good" = A, "good" = B, "ordinary" = C,
+    "damaged" = D -- and ``a`` is chosen so that the Honda spectrum passes through the
+    class's geometric-centre level there: ``a = Gd(n0) * n0**b``. The default cut-offs
+    0.05-3.3 cycle/m (wavelengths 20-0.3 m) cover what a ~27 m span and a vehicle tyre
+    patch can feel.
+
+    The seed paper's two pavements are also accepted: ``"normal"`` = "ordinary" (ISO C) and
+    ``"damaged"`` (ISO D). Why one class apart: the paper's Table 1 has ``DAF - 1`` about 1.8
+    times larger on damaged than on normal pavement for the stiff Vehicle I at every node,
+    close to the factor 2 in roughness amplitude between adjacent ISO classes.
+
+    Parameters
+    ----------
+    condition : str
+        "very good", "good", "ordinary", "damaged" or the paper's "normal".
+    b : float
+        Exponent (1.94).
+    f_min, f_max : float
+        Cut-offs [cycle/m].
+    """
+    key = str(condition).strip().lower().replace("_", " ")
+    key = PAPER_PAVEMENTS.get(key, key)
+    if key not in HONDA_CONDITIONS:
+        choices = list(HONDA_CONDITIONS) + [k for k in PAPER_PAVEMENTS if k not in HONDA_CONDITIONS]
+        raise ValueError(f"unknown pavement condition {condition!r}; choose one of {choices}")
+    gd0 = ISO8608_CLASSES[HONDA_CONDITIONS[key]]
+    return HondaPSD(a=gd0 * ISO_N0**b, b=b, f_min=f_min, f_max=f_max)
+
+
+# --------------------------------------------------------------------------- profiles
+
+
+@dataclass(frozen=True)
+class Profiles:
+    """A set of road profiles on a common grid.
+
+    Users may build one themselves for a deterministic profile (a ramp, a bump, a measured
+    profile); one profile has ``elevation.shape == (1, M)`` (a 1-D array is accepted and
+    reshaped).
+
+    Parameters
+    ----------
+    x : ndarray, shape (M,)
+        Strictly increasing positions along the path [m]. The solver reads the profile at
+        the distance travelled from the start of the path (see :mod:`bvi_nb.simulate`).
+    elevation : ndarray, shape (n_samples, M)
+        Surface elevation ``r`` [m], upward positive.
+    slope : ndarray, shape (n_samples, M)
+        ``dr/dx`` [-] at the same points.
+    f_max : float, optional
+        Highest spatial frequency present [cycle/m] (set by :func:`sample`); the solver uses
+        it to check the time step. ``None`` means "unknown": the grid's Nyquist frequency
+        ``1/(2 dx)`` is assumed.
+    """
+
+    x: np.ndarray
+    elevation: np.ndarray
+    slope: np.ndarray
+    f_max: float | None = None
+
+    def __post_init__(self) -> None:
+        x = np.asarray(self.x, dtype=float)
+        elevation = np.atleast_2d(np.asarray(self.elevation, dtype=float))
+        slope = np.atleast_2d(np.asarray(self.slope, dtype=float))
+        if x.ndim != 1 or x.size < 2:
+            raise ValueError("profile x must be a 1-D array of at least 2 positions [m]")
+        if not np.all(np.diff(x) > 0):
+            raise ValueError("profile x must be strictly increasing")
+        if elevation.ndim != 2 or elevation.shape[1] != x.size:
+            raise ValueError(
+                f"elevation must have shape (n_samples, {x.size}), got {elevation.shape}")
+        if slope.shape != elevation.shape:
+            raise ValueError(f"slope shape {slope.shape} != elevation shape {elevation.shape}")
+        if not (np.all(np.isfinite(elevation)) and np.all(np.isfinite(slope))):
+            raise ValueError("profile elevation and slope must be finite")
+        if self.f_max is not None and not self.f_max > 0:
+            raise ValueError(f"f_max must be > 0 cycle/m, got {self.f_max}")
+        object.__setattr__(self, "x", x)
+        object.__setattr__(self, "elevation", elevation)
+        object.__setattr__(self, "slope", slope)
+
+    @classmethod
+    def smooth(cls, length: float, dx: float = 1.0) -> Profiles:
+        """A perfectly smooth surface (``r = 0``) of ``length`` [m]."""
+        x = np.arange(0.0, length + dx, dx)
+        zeros = np.zeros((1, x.size))
+        return cls(x, zeros, zeros.copy())
+
+    @property
+    def n_samples(self) -> int:
+        """Number of profiles."""
+        return self.elevation.shape[0]
+
+    @property
+    def length(self) -> float:
+        """Length covered, ``x[-1] - x[0]`` [m]."""
+        return float(self.x[-1] - self.x[0])
+
+    @property
+    def highest_frequency(self) -> float:
+        """``f_max`` if known, else the grid's Nyquist frequency [cycle/m]."""
+        if self.f_max is not None:
+            return float(self.f_max)
+        return float(0.5 / np.min(np.diff(self.x)))
+
+    def __len__(self) -> int:
+        return self.n_samples
+
+    def __getitem__(self, index: int | slice | np.ndarray) -> Profiles:
+        """A subset of the samples (always 2-D), e.g. ``profiles[3]`` or ``profiles[:10]``."""
+        if isinstance(index, int | np.integer):
+            index = slice(int(index), int(index) + 1) if index >= 0 else slice(
+                self.n_samples + int(index), self.n_samples + int(index) + 1)
+        return Profiles(self.x, self.elevation[index], self.slope[index], self.f_max)
+
+    @cached_property
+    def _spline(self) -> CubicHermiteSpline:
+        return CubicHermiteSpline(self.x, self.elevation, self.slope, axis=1)
+
+    def _check_inside(self, x: np.ndarray) -> None:
+        tol = 1e-9 * max(1.0, abs(self.x[-1]))
+        if x.size and (np.min(x) < self.x[0] - tol or np.max(x) > self.x[-1] + tol):
+            raise ValueError(
+                f"positions {np.min(x):.3f}..{np.max(x):.3f} m fall outside the profile "
+                f"{self.x[0]:.3f}..{self.x[-1]:.3f} m: the profile is shorter than the path")
+
+    def at(self, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """Elevation [m] and slope [-] at arbitrary positions ``x`` [m].
+
+        Piecewise-cubic Hermite interpolation of the stored elevation and slope, so the
+        returned slope is exactly the derivative of the returned elevation and both match
+        the stored values at grid points.
+
+        Returns
+        -------
+        elevation, slope : ndarray, shape (n_samples, *x.shape)
+        """
+        x = np.asarray(x, dtype=float)
+        self._check_inside(x)
+        x = np.clip(x, self.x[0], self.x[-1])
+        spline = self._spline
+        return spline(x), spline(x, 1)
+
+    def curvature(self, x: np.ndarray | float) -> np.ndarray:
+        """``d2r/dx2`` [1/m] of the same interpolant at positions ``x`` [m]."""
+        x = np.asarray(x, dtype=float)
+        self._check_inside(x)
+        return self._spline(np.clip(x, self.x[0], self.x[-1]), 2)
+
+
+# --------------------------------------------------------------------------- sampling
+
+
+def _phases(seed: int | np.random.SeedSequence, start: int, n_samples: int,
+            n_terms: int) -> np.ndarray:
+    """Random phases [rad], shape (n_samples, n_terms): one SeedSequence child per sample."""
+    if isinstance(seed, np.random.SeedSequence):
+        entropy, key = seed.entropy, tuple(seed.spawn_key)
+    else:
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise ValueError(f"seed must be a non-negative int or a SeedSequence, got {seed!r}")
+        entropy, key = int(seed), ()
+    phases = np.empty((n_samples, n_terms))
+    for i in range(n_samples):
+        child = np.random.SeedSequence(entropy, spawn_key=key + (start + i,))
+        phases[i] = np.random.default_rng(child).uniform(0.0, 2.0 * np.pi, n_terms)
+    return phases
+
+
+def default_n_terms(psd: _PowerLawPSD, length: float, dx: float) -> int:
+    """Default number of series terms ``N`` (a power of two).
+
+    The smallest ``N = 2^p`` whose period ``2 N dx`` is at least the requested ``length``
+    and at least ``64 / f_min``, i.e. ``df <= f_min / 64``; the latter keeps the discretised
+    variance ``sum G(f_n) df`` within about 1 % of ``integral G df`` for Honda/ISO spectra
+    with their steep low-frequency end.
+    """
+    period = max(float(length), 64.0 / psd.f_min)
+    return int(2 ** np.ceil(np.log2(max(period / (2.0 * dx), 1.0))))
+
+
+def frequencies(n_terms: int, dx: float) -> np.ndarray:
+    """Series frequencies ``f_n = n / (2 N dx)`` [cycle/m], n = 0 .. N-1."""
+    return np.arange(n_terms) / (2.0 * n_terms * dx)
+
+
+def amplitudes(psd: _PowerLawPSD, n_terms: int, dx: float) -> np.ndarray:
+    """Series amplitudes ``A_n = sqrt(2 G(f_n) df)`` [m] (eq. 3), with ``A_0 = 0``."""
+    f = frequencies(n_terms, dx)
+    df = 1.0 / (2.0 * n_terms * dx)
+    amp = np.sqrt(2.0 * psd(f) * df)
+    amp[0] = 0.0
+    return amp
+
+
+def sample(
+    psd: _PowerLawPSD,
+    *,
+    length: float,
+    dx: float,
+    n_samples: int,
+    seed: int | np.random.SeedSequence,
+    n_terms: int | None = None,
+    method: str = "fft",
+    start: int = 0,
+) -> Profiles:
+    """Random road profiles by Shinozuka's spectral representation (paper eq. 3).
+
+    Parameters
+    ----------
+    psd : HondaPSD or ISO8608PSD
+        One-sided PSD ``G(f)`` [m^3/cycle] (any callable with ``f_min``/``f_max`` works).
+    length : float
+        Profile length [m]; points ``x = 0, dx, ..., >= length``.
+    dx : float
+        Grid spacing [m]; must satisfy ``dx <= 1/(2 f_max)`` (no aliasing, ``M >= 2N``).
+    n_samples : int
+        Number of profiles.
+    seed : int or numpy.random.SeedSequence
+        Root seed; sample ``k`` uses child ``k`` (see the module docstring).
+    n_terms : int, optional
+        Number of series terms ``N``; the frequency step is ``df = 1/(2 N dx)`` and the
+        period ``2 N dx`` [m]. Default: :func:`default_n_terms`.
+    method : {"fft", "sum"}
+        FFT evaluation (fast) or the direct cosine sum of eq. (3); same numbers.
+    start : int
+        Index of the first sample (to regenerate a chunk ``start .. start+n_samples-1``).
+
+    Returns
+    -------
+    Profiles
+        ``x`` (M,), ``elevation`` and ``slope`` (n_samples, M), ``f_max`` = the PSD's upper
+        cut-off.
+    """
+    for name, value in (("length", length), ("dx", dx)):
+        if not np.isfinite(value) or value <= 0:
+            raise ValueError(f"{name} must be > 0 m, got {value}")
+    if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples <= 0:
+        raise ValueError(f"n_samples must be a positive integer, got {n_samples}")
+    if int(start) != start or start < 0:
+        raise ValueError(f"start must be a non-negative integer, got {start}")
+    if method not in ("fft", "sum"):
+        raise ValueError(f"method must be 'fft' or 'sum', got {method!r}")
+    n_samples, start = int(n_samples), int(start)
+    n_terms = default_n_terms(psd, length, dx) if n_terms is None else n_terms
+    if isinstance(n_terms, bool) or int(n_terms) != n_terms or n_terms < 2:
+        raise ValueError(f"n_terms must be an integer >= 2, got {n_terms}")
+    n_terms = int(n_terms)
+
+    df = 1.0 / (2.0 * n_terms * dx)
+    points_per_period = 2 * n_terms  # M = 1 / (df dx)
+    terms_to_cutoff = int(np.ceil(psd.f_max / df))
+    if points_per_period < 2 * terms_to_cutoff:
+        raise ValueError(
+            f"aliasing: M = {points_per_period} grid points per period < 2N = "
+            f"{2 * terms_to_cutoff} for the {terms_to_cutoff} terms up to the cut-off "
+            f"f_max = {psd.f_max:g} cycle/m; use dx <= 1/(2 f_max) = {0.5 / psd.f_max:.4g} m "
+            f"(got dx = {dx:g} m)")
+    period = 2.0 * n_terms * dx
+    n_points = int(np.floor(length / dx + 1e-9)) + 1
+    if (n_points - 1) * dx < length - 1e-9 * length:
+        n_points += 1
+    if n_points > points_per_period:
+        raise ValueError(
+            f"the series period 2 N dx = {period:.4g} m (N = {n_terms}) is shorter than the "
+            f"requested length {length:g} m: the profile would repeat; increase n_terms to "
+            f">= {int(np.ceil(length / (2 * dx)))}")
+
+    x = np.arange(n_points) * dx
+    amp = amplitudes(psd, n_terms, dx)
+    phases = _phases(seed, start, n_samples, n_terms)
+    if method == "sum":
+        elevation, slope = _series_sum(amp, phases, frequencies(n_terms, dx), x)
+    else:
+        elevation, slope = _series_fft(amp, phases, frequencies(n_terms, dx), n_points)
+    return Profiles(x, elevation, slope, f_max=float(psd.f_max))
+
+
+def _series_sum(amp: np.ndarray, phases: np.ndarray, f: np.ndarray, x: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Direct cosine sum of eq. (3) and its derivative, vectorised over samples."""
+    keep = amp > 0
+    amp, f, phases = amp[keep], f[keep], phases[:, keep]
+    arg = 2.0 * np.pi * np.outer(f, x)  # (N, M)
+    cos_arg, sin_arg = np.cos(arg), np.sin(arg)
+    a_cos, a_sin = amp * np.cos(phases), amp * np.sin(phases)  # (S, N)
+    # cos(u + phi) = cos u cos phi - sin u sin phi
+    elevation = a_cos @ cos_arg - a_sin @ sin_arg
+    k = 2.0 * np.pi * f
+    slope = -(a_cos * k) @ sin_arg - (a_sin * k) @ cos_arg
+    return elevation, slope
+
+
+def _series_fft(amp: np.ndarray, phases: np.ndarray, f: np.ndarray, n_points: int,
+                block: int = 64) -> tuple[np.ndarray, np.ndarray]:
+    """The same series by one real inverse FFT of length 2N per sample and per quantity.
+
+    With ``f_n = n/(2 N dx)`` and ``x_m = m dx``: ``r_m = Re sum_n c_n exp(2 pi i n m/(2N))``
+    with ``c_n = A_n exp(i phi_n)``; ``irfft`` of length ``P = 2N`` returns
+    ``(2/P) Re sum_{n=1}^{N-1} c_n exp(...)`` when ``c_0 = c_N = 0``.
+    """
+    n_terms = amp.size
+    n_fft = 2 * n_terms
+    scale = n_fft / 2.0
+    k = 2.0 * np.pi * f
+    n_samples = phases.shape[0]
+    elevation = np.empty((n_samples, n_points))
+    slope = np.empty((n_samples, n_points))
+    for s0 in range(0, n_samples, block):
+        c = amp * np.exp(1j * phases[s0:s0 + block])
+        coeffs = np.zeros((c.shape[0], n_terms + 1), dtype=complex)
+        coeffs[:, :n_terms] = c
+        elevation[s0:s0 + block] = scale * scipy.fft.irfft(coeffs, n=n_fft)[:, :n_points]
+        coeffs[:, :n_terms] = 1j * k * c
+        slope[s0:s0 + block] = scale * scipy.fft.irfft(coeffs, n=n_fft)[:, :n_points]
+    return elevation, slope

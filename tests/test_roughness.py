@@ -1,0 +1,169 @@
+"""Roughness PSDs and Shinozuka sampling against their targets (paper eqs. 1-3)."""
+
+import numpy as np
+import pytest
+from scipy import integrate, signal
+
+from bvi_nb import roughness as rg
+
+
+def test_honda_psd_values_and_variance_closed_form():
+    psd = rg.HondaPSD(a=2e-6, b=1.94, f_min=0.05, f_max=3.3)
+    f = np.array([0.01, 0.05, 1.0, 3.3, 4.0])
+    np.testing.assert_allclose(psd(f), [0.0, 2e-6 * 0.05**-1.94, 2e-6, 2e-6 * 3.3**-1.94, 0.0])
+    numeric, _ = integrate.quad(lambda v: float(psd(v)), 0.05, 3.3, limit=200)
+    assert psd.variance() == pytest.approx(numeric, rel=1e-8)
+    # eq. (2): G(w) = G(f)/(2 pi), and it integrates to the same variance over w
+    numeric_w, _ = integrate.quad(lambda w: float(psd.circular(w)), 2 * np.pi * 0.05,
+                                  2 * np.pi * 3.3, limit=200)
+    assert numeric_w == pytest.approx(psd.variance(), rel=1e-8)
+
+
+def test_iso_psd_passes_through_gd0_and_classes():
+    for cls, gd0 in rg.ISO8608_CLASSES.items():
+        psd = rg.iso8608(cls)
+        assert float(psd(0.1)) == pytest.approx(gd0)
+        assert psd.iso_class() == cls
+        assert float(psd(0.2)) == pytest.approx(gd0 / 4)  # waviness 2
+    # band edges: geometric centre, limits at half and double, adjacent bands touch
+    assert rg.iso_class_of(8e-6 * 1.0001) == "A"
+    assert rg.iso_class_of(32e-6 * 0.9999) == "A"
+    assert rg.iso_class_of(32e-6) == "B"
+    assert rg.iso_class_of(128e-6) == "C"
+    assert rg.iso_class_of(131072e-6 * 1.5) == "H"
+    assert rg.iso8608("c") == rg.iso8608("C")
+
+
+def test_honda_presets_map_onto_iso_classes():
+    expected = {"very good": "A", "good": "B", "ordinary": "C", "damaged": "D"}
+    for condition, cls in expected.items():
+        psd = rg.honda(condition)
+        assert psd.iso_class() == cls
+        assert psd.gd0() == pytest.approx(rg.ISO8608_CLASSES[cls])
+        assert psd.b == 1.94
+    assert rg.honda("normal") == rg.honda("ordinary")
+    # one ISO class = factor 4 in PSD = factor 2 in standard deviation
+    assert rg.honda("damaged").std() / rg.honda("normal").std() == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: rg.HondaPSD(a=-1e-6),
+        lambda: rg.HondaPSD(a=1e-6, f_min=3.0, f_max=1.0),
+        lambda: rg.HondaPSD(a=1e-6, f_min=0.0),
+        lambda: rg.ISO8608PSD(gd0=0.0),
+        lambda: rg.honda("excellent"),
+        lambda: rg.iso8608("Z"),
+        lambda: rg.sample(rg.honda("good"), length=-1, dx=0.05, n_samples=2, seed=0),
+        lambda: rg.sample(rg.honda("good"), length=10, dx=0.0, n_samples=2, seed=0),
+        lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=0, seed=0),
+        lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=2, seed=0,
+                          method="fast"),
+    ],
+)
+def test_bad_input_raises_value_error(call):
+    with pytest.raises(ValueError):
+        call()
+
+
+def test_aliasing_m_less_than_2n_is_an_error():
+    # f_max = 3.3 cycle/m needs dx <= 1/(2*3.3) = 0.1515 m
+    with pytest.raises(ValueError, match="aliasing"):
+        rg.sample(rg.honda("good"), length=20, dx=0.2, n_samples=1, seed=0)
+    rg.sample(rg.honda("good"), length=20, dx=0.15, n_samples=1, seed=0)
+
+
+def test_period_shorter_than_length_is_an_error():
+    with pytest.raises(ValueError, match="repeat"):
+        rg.sample(rg.honda("good"), length=30, dx=0.05, n_samples=1, seed=0, n_terms=256)
+
+
+def test_fft_equals_direct_sum_for_the_same_phases():
+    psd = rg.honda("damaged")
+    for n_terms in (None, 1000):
+        a = rg.sample(psd, length=27, dx=0.05, n_samples=20, seed=7, n_terms=n_terms)
+        b = rg.sample(psd, length=27, dx=0.05, n_samples=20, seed=7, n_terms=n_terms,
+                      method="sum")
+        scale_r, scale_s = np.abs(b.elevation).max(), np.abs(b.slope).max()
+        assert np.abs(a.elevation - b.elevation).max() <= 1e-10 * scale_r
+        assert np.abs(a.slope - b.slope).max() <= 1e-10 * scale_s
+
+
+def test_slope_is_the_derivative_of_the_elevation():
+    p = rg.sample(rg.honda("good"), length=10, dx=0.01, n_samples=3, seed=3)
+    centred = (p.elevation[:, 2:] - p.elevation[:, :-2]) / (2 * 0.01)
+    err = np.abs(centred - p.slope[:, 1:-1]).max() / np.abs(p.slope).max()
+    assert err < (2 * np.pi * 3.3 * 0.01) ** 2 / 6  # central-difference truncation bound
+
+
+def test_reproducible_and_chunks_regenerate_alone():
+    psd = rg.honda("good")
+    full = rg.sample(psd, length=30, dx=0.05, n_samples=12, seed=42)
+    again = rg.sample(psd, length=30, dx=0.05, n_samples=12, seed=42)
+    chunk = rg.sample(psd, length=30, dx=0.05, n_samples=5, seed=42, start=4)
+    other = rg.sample(psd, length=30, dx=0.05, n_samples=12, seed=43)
+    np.testing.assert_array_equal(full.elevation, again.elevation)
+    np.testing.assert_array_equal(full.elevation[4:9], chunk.elevation)
+    np.testing.assert_array_equal(full.slope[4:9], chunk.slope)
+    assert not np.allclose(full.elevation, other.elevation)
+
+
+@pytest.fixture(scope="module")
+def many_profiles():
+    psd = rg.honda("ordinary")
+    return psd, rg.sample(psd, length=200, dx=0.1, n_samples=1000, seed=2026)
+
+
+def test_sample_variance_and_mean_match_target(many_profiles):
+    psd, p = many_profiles
+    var = p.elevation.var()
+    assert var == pytest.approx(psd.variance(), rel=0.03)
+    # ensemble mean ~ 0 within a few standard errors (samples are independent)
+    se = np.sqrt(psd.variance() / p.n_samples)
+    assert np.abs(p.elevation.mean(axis=0)).max() < 5 * se
+
+
+def test_welch_psd_matches_target_across_the_band(many_profiles):
+    psd, p = many_profiles
+    f, pxx = signal.welch(p.elevation, fs=1 / 0.1, nperseg=1024, axis=-1)
+    estimate = pxx.mean(axis=0)  # one-sided PSD in m^2/(cycle/m), same as G(f)
+    band = (f > 2 * psd.f_min) & (f < 0.8 * psd.f_max)
+    rel = estimate[band] / psd(f[band]) - 1
+    assert np.abs(rel).max() < 0.10
+
+
+def test_profiles_at_interpolates_consistently():
+    p = rg.sample(rg.honda("good"), length=20, dx=0.05, n_samples=4, seed=5)
+    e, s = p.at(p.x[::7])
+    np.testing.assert_allclose(e, p.elevation[:, ::7], atol=1e-15)
+    np.testing.assert_allclose(s, p.slope[:, ::7], atol=1e-14)
+    # between grid points: slope is the derivative of the interpolated elevation
+    xq = np.linspace(1.0, 19.0, 500)
+    h = 1e-6
+    e_plus, _ = p.at(xq + h)
+    e_minus, _ = p.at(xq - h)
+    _, s_mid = p.at(xq)
+    np.testing.assert_allclose((e_plus - e_minus) / (2 * h), s_mid, rtol=1e-5,
+                               atol=1e-8 * np.abs(s_mid).max())
+    # against the exact series on a 10x finer grid: same df = 1/(2 N dx) and the same
+    # first N phases (sequential draws), so the fine profile is the same function
+    n_terms = rg.default_n_terms(rg.honda("good"), 20, 0.05)
+    fine = rg.sample(rg.honda("good"), length=20, dx=0.005, n_samples=4, seed=5,
+                     n_terms=10 * n_terms)
+    e_fine, s_fine = p.at(fine.x)
+    assert np.abs(e_fine - fine.elevation).max() < 0.01 * fine.elevation.std()
+    assert np.abs(s_fine - fine.slope).max() < 0.05 * fine.slope.std()
+    with pytest.raises(ValueError, match="outside"):
+        p.at(25.0)
+
+
+def test_user_built_profile_one_sample():
+    x = np.linspace(0, 10, 11)
+    ramp = rg.Profiles(x, 0.01 * x, np.full(11, 0.01))
+    assert ramp.elevation.shape == (1, 11)
+    e, s = ramp.at([2.5, 7.25])
+    np.testing.assert_allclose(e, [[0.025, 0.0725]])
+    np.testing.assert_allclose(s, [[0.01, 0.01]])
+    with pytest.raises(ValueError):
+        rg.Profiles(x, np.zeros((2, 10)), np.zeros((2, 10)))
