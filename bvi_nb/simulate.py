@@ -1,0 +1,600 @@
+"""Coupled bridge-vehicle time integration, batched over roughness samples (eqs. 4-9).
+
+Equations
+---------
+For each oscillator ``i`` (mass ``m``, damping ``c``, stiffness ``k``) with contact row
+``N_i`` (``u_0i = N_i U``, eq. 7) and speed ``v`` the coupled system is the paper's eq. (8):
+
+    M_b U'' + N_i^T m u_i''                      + C_b U' + K_b U = -N_i^T m g
+    m u_i'' + c (u_i' - N_i U' - v N_i,x U - v r_i') + k (u_i - N_i U - r_i) = 0
+
+with the convective term ``v N_i,x U`` of the moving contact (eq. 9.f), roughness input
+``F_v = c v r' + k r`` (eq. 9.c) and ``u_i`` measured from the vehicle's static
+equilibrium. A :class:`~bvi_nb.vehicles.MovingMass` adds ``m N^T N`` to the mass,
+``2 m v N^T N_x`` to the damping and ``m v^2 N^T N_xx`` to the stiffness (the mass follows
+``w(x(t), t) + r``), with load ``-m (g + v^2 r'') N^T``; a
+:class:`~bvi_nb.vehicles.MovingForce` is the load ``-W N^T``. Displacements are upward
+positive [m].
+
+Bridge representation
+---------------------
+The bridge is written in mass-normalised modal coordinates ``U = Phi q``: ``n_modes``
+retained modes (the *modal model*) or all of them (``n_modes=None``, the *full FE model*).
+With Rayleigh damping ``C_b = alpha M_b + beta K_b`` the full modal basis diagonalises
+``M_b, C_b, K_b`` exactly, and Newmark's scheme commutes with a constant change of
+coordinates, so ``n_modes=None`` reproduces the time march of the physical FE equations to
+rounding (tested against a direct physical-coordinate integration).
+
+Time integration
+----------------
+Newmark's average-acceleration scheme (beta = 1/4, gamma = 1/2: unconditionally stable,
+second order, no numerical damping) with the time-varying matrices evaluated at the new
+time. The effective matrix at every step is a diagonal (the modal bridge and the vehicle
+springs) plus a low-rank part from the moving contacts (rank ``2`` per oscillator, ``1`` per
+moving mass); it is solved by the Woodbury identity with a small capacitance matrix that
+does not depend on the roughness sample. One march therefore carries an
+``(n_samples, n_dof)`` block of states: the per-step factorisation is shared by all
+samples, and every per-sample operation is elementwise or a row reduction, so a sample's
+numbers do not depend on how many others share its batch (bitwise).
+
+Initial state and geometry
+--------------------------
+The bridge starts at rest and undeformed; each oscillator starts in static equilibrium on
+its spring following the surface (``u = r``, ``u' = v r'`` at its start), with its
+accelerations from the equations of motion at ``t = 0``. Vehicle ``i`` is at
+``x_i(t) = entry_x_i - approach + v t``; off the deck it rides the road profile (no contact
+with the bridge). The profile is read at the distance travelled from the start position of
+the rearmost vehicle: ``profile.x[0]`` lies under that vehicle at ``t = 0``. The march
+ends when the last vehicle leaves the deck (``x = L``), plus ``free_time`` of free
+vibration; a vehicle that has left rides a level road at its exit elevation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from .roughness import Profiles
+from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, Placement
+
+__all__ = ["Crossing", "crossing", "static_response", "NEWMARK_BETA", "NEWMARK_GAMMA"]
+
+NEWMARK_BETA = 0.25
+NEWMARK_GAMMA = 0.5
+#: Minimum steps per period of the vehicle and of the highest roughness frequency.
+MIN_STEPS_PER_PERIOD = 10
+#: Steps per period used when ``dt`` is chosen automatically.
+DEFAULT_STEPS_PER_PERIOD = 20
+
+
+@dataclass(frozen=True, eq=False)
+class Crossing:
+    """Result of :func:`crossing`; arrays in SI units, displacements upward positive.
+
+    Attributes
+    ----------
+    t : ndarray (nt,)
+        Time [s].
+    displacement : ndarray (n_samples, nt, n_outputs)
+        Bridge displacement at the outputs [m].
+    static : ndarray (nt, n_outputs)
+        Quasi-static displacement under the vehicles' weights at the same positions [m]
+        (full FE stiffness, ``K U = sum N_c^T W``).
+    contact_force : ndarray (n_samples, nt, n_vehicles)
+        The paper's contact force ``F_c`` (eq. 6): the force the vehicle applies to the
+        surface, upward positive [N] (``-m g`` at rest, ``-W`` for a moving force).
+    vehicle_displacement, vehicle_acceleration : ndarray (n_samples, nt, n_vehicles)
+        Oscillator mass displacement from its static equilibrium [m] and acceleration
+        [m/s^2]; for a moving mass or force, the contact point (deck + roughness).
+    vehicle_position : ndarray (nt, n_vehicles)
+        ``x`` of each vehicle [m].
+    velocity, acceleration : ndarray (n_samples, nt, n_outputs) or None
+        Bridge velocity [m/s] and acceleration [m/s^2] at the outputs when requested.
+    output_labels : tuple of str
+        ``"node 38"`` or ``"x=13.25 y=3.20"`` per output.
+    output_xy : ndarray (n_outputs, 2)
+        Output positions [m].
+    dt : float
+        Time step [s].
+    n_modes : int
+        Bridge modes used (``n_dof`` for the full FE model).
+    """
+
+    t: np.ndarray
+    displacement: np.ndarray
+    static: np.ndarray
+    contact_force: np.ndarray
+    vehicle_displacement: np.ndarray
+    vehicle_acceleration: np.ndarray
+    vehicle_position: np.ndarray
+    output_labels: tuple[str, ...]
+    output_xy: np.ndarray
+    dt: float
+    speed: float
+    n_modes: int
+    velocity: np.ndarray | None = None
+    acceleration: np.ndarray | None = None
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_samples(self) -> int:
+        """Number of roughness samples carried."""
+        return self.displacement.shape[0]
+
+    def daf(self) -> np.ndarray:
+        """Dynamic amplification factor per sample and output, shape (n_samples, n_outputs).
+
+        ``max_t |displacement| / max_t |static|`` over the whole simulated window (the
+        crossing, plus approach and free vibration if requested).
+        """
+        static_peak = np.max(np.abs(self.static), axis=0)
+        if np.any(static_peak <= 0):
+            raise ValueError("an output has zero static response (a support?): DAF undefined")
+        return np.max(np.abs(self.displacement), axis=1) / static_peak
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _placements(vehicle, lane_y, bridge) -> list[Placement]:
+    if isinstance(vehicle, MovingForce | MovingMass | Oscillator):
+        if lane_y is None:
+            lane_y = 0.5 * bridge.width
+        return [Placement(vehicle, float(lane_y), 0.0)]
+    if isinstance(vehicle, Placement):
+        return [vehicle]
+    if not isinstance(vehicle, Sequence) or len(vehicle) == 0:
+        raise ValueError("vehicle must be a vehicle or a non-empty list of "
+                         "(vehicle, lane_y, entry_x)")
+    out = []
+    for item in vehicle:
+        if isinstance(item, Placement):
+            out.append(item)
+        elif isinstance(item, Sequence) and len(item) in (2, 3):
+            out.append(Placement(item[0], float(item[1]),
+                                 float(item[2]) if len(item) == 3 else 0.0))
+        else:
+            raise ValueError(f"each vehicle entry must be (vehicle, lane_y, entry_x), got {item!r}")
+    return out
+
+
+def _weight(vehicle) -> float:
+    return float(vehicle.weight)
+
+
+def _outputs(bridge, nodes, points, lane_y_default):
+    """Output rows: list of (label, x, y) and physical (dofs, N) gathers."""
+    labels, xy = [], []
+    if nodes is not None:
+        for k in np.atleast_1d(nodes):
+            k = int(k)
+            x, y = bridge.node_xy(k)
+            labels.append(f"node {k}")
+            xy.append((x, y))
+    if points is not None:
+        pts = np.atleast_2d(np.asarray(points, dtype=float))
+        if pts.shape[1] == 1:
+            pts = np.column_stack([pts[:, 0], np.zeros(len(pts))])
+        for x, y in pts:
+            labels.append(f"x={x:.2f} y={y:.2f}")
+            xy.append((float(x), float(y)))
+    if not labels:
+        labels.append(f"x={bridge.length / 2:.2f} y={lane_y_default:.2f}")
+        xy.append((bridge.length / 2, lane_y_default))
+    xy = np.asarray(xy, dtype=float)
+    dofs, values, _, _ = bridge.shape_rows(xy[:, 0], xy[:, 1])
+    if nodes is not None:  # exact nodal dof for node outputs
+        for i, k in enumerate(np.atleast_1d(nodes)):
+            dofs[i] = 0
+            values[i] = 0.0
+            dofs[i, 0] = bridge.w_dof(int(k))
+            values[i, 0] = 1.0
+    return tuple(labels), xy, dofs, values
+
+
+def _rows_in_modes(phi: np.ndarray, dofs: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Shape-function rows in modal coordinates: sum_j values[..., j] * phi[dofs[..., j]]."""
+    out = np.zeros(dofs.shape[:-1] + (phi.shape[1],))
+    for j in range(dofs.shape[-1]):
+        out += values[..., j, None] * phi[dofs[..., j]]
+    return out
+
+
+def static_response(bridge, placements: Sequence[Placement], positions: np.ndarray,
+                    out_dofs: np.ndarray, out_values: np.ndarray) -> np.ndarray:
+    """Quasi-static displacement at the outputs under the moving weights [m].
+
+    Solves ``K U = sum_i N_c,i^T (-W_i)`` for the influence of each output once (``K X =
+    E^T``, one sparse LU of the full FE stiffness) and evaluates it at the vehicle
+    positions.
+
+    Parameters
+    ----------
+    positions : ndarray (nt, n_vehicles)
+        Vehicle positions ``x`` [m]; vehicles off the deck carry no load.
+    out_dofs, out_values : ndarray (n_outputs, k)
+        Output rows (free dof indices and weights).
+
+    Returns
+    -------
+    ndarray (nt, n_outputs)
+    """
+    n_dof = bridge.n_dof
+    rhs = np.zeros((n_dof, out_dofs.shape[0]))
+    for o in range(out_dofs.shape[0]):
+        np.add.at(rhs[:, o], out_dofs[o], out_values[o])
+    influence = spla.splu(bridge.stiffness.tocsc()).solve(rhs)  # (n_dof, n_out), K symmetric
+    static = np.zeros((positions.shape[0], out_dofs.shape[0]))
+    for i, place in enumerate(placements):
+        x = positions[:, i]
+        on = (x >= 0.0) & (x <= bridge.length)
+        if not np.any(on):
+            continue
+        d, v, _, _ = bridge.shape_rows(x[on], np.full(on.sum(), place.lane_y))
+        line = np.zeros((on.sum(), out_dofs.shape[0]))
+        for j in range(d.shape[1]):
+            line += v[:, j, None] * influence[d[:, j]]
+        static[on] -= _weight(place.vehicle) * line
+    return static
+
+
+def _check_dt(dt: float, placements, speed: float, f_road: float | None) -> None:
+    for place in placements:
+        veh = place.vehicle
+        if isinstance(veh, Oscillator):
+            limit = 2 * np.pi / veh.natural_frequency / MIN_STEPS_PER_PERIOD
+            if dt > limit * (1 + 1e-12):
+                raise ValueError(
+                    f"time step dt = {dt:.4g} s under-resolves the vehicle frequency "
+                    f"{veh.frequency_hz:.3g} Hz: need dt <= T/{MIN_STEPS_PER_PERIOD} = "
+                    f"{limit:.4g} s")
+    if f_road is not None:
+        limit = 1.0 / (speed * f_road) / MIN_STEPS_PER_PERIOD
+        if dt > limit * (1 + 1e-12):
+            raise ValueError(
+                f"time step dt = {dt:.4g} s under-resolves the shortest roughness wavelength "
+                f"{1 / f_road:.3g} m at {speed:g} m/s ({speed * f_road:.3g} Hz): need dt <= "
+                f"{limit:.4g} s")
+
+
+def _default_dt(bridge, placements, speed, f_road, crossing_time) -> float:
+    candidates = [1.0 / bridge.frequencies(1)[0] / 50.0, crossing_time / 200.0]
+    for place in placements:
+        if isinstance(place.vehicle, Oscillator):
+            candidates.append(2 * np.pi / place.vehicle.natural_frequency
+                              / DEFAULT_STEPS_PER_PERIOD)
+    if f_road is not None:
+        candidates.append(1.0 / (speed * f_road) / DEFAULT_STEPS_PER_PERIOD)
+    return float(min(candidates))
+
+
+class _LowRank:
+    """A matrix ``diag(d) + U V^T`` applied to / solved for row-batched vectors.
+
+    Every operation is elementwise or a reduction along the last axis of a C-contiguous
+    array, so a row's result does not depend on the other rows in the batch.
+    """
+
+    def __init__(self, diag: np.ndarray, u: list[np.ndarray], v: list[np.ndarray]):
+        self.diag = diag
+        self.u = u
+        self.v = v
+
+    def apply(self, x: np.ndarray) -> np.ndarray:
+        out = x * self.diag
+        for u, v in zip(self.u, self.v, strict=True):
+            out += (x * v).sum(axis=1)[:, None] * u
+        return out
+
+    def solver(self):
+        """Return ``solve(b)`` for this matrix (Woodbury with a small capacitance matrix)."""
+        inv_d = 1.0 / self.diag
+        r = len(self.u)
+        if r == 0:
+            return lambda b: b * inv_d
+        du = [u * inv_d for u in self.u]
+        cap = np.eye(r)
+        for a in range(r):
+            for b in range(r):
+                cap[a, b] += np.dot(self.v[a], du[b])
+        cap_inv = np.linalg.inv(cap)
+
+        def solve(b: np.ndarray) -> np.ndarray:
+            y = b * inv_d
+            w = [(y * v).sum(axis=1) for v in self.v]
+            out = y.copy()
+            for a in range(r):
+                coef = cap_inv[a, 0] * w[0]
+                for c in range(1, r):
+                    coef = coef + cap_inv[a, c] * w[c]
+                out -= coef[:, None] * du[a]
+            return out
+
+        return solve
+
+
+# --------------------------------------------------------------------------- solver
+
+
+def crossing(
+    bridge,
+    vehicle,
+    *,
+    speed: float,
+    lane_y: float | None = None,
+    profile: Profiles | None = None,
+    dt: float | None = None,
+    n_modes: int | None = None,
+    nodes: Sequence[int] | None = None,
+    points: Sequence[tuple[float, float]] | None = None,
+    approach: float = 0.0,
+    free_time: float = 0.0,
+    kinematics: bool = False,
+) -> Crossing:
+    """Simulate one crossing for every roughness sample at once (paper eqs. 4-9).
+
+    Parameters
+    ----------
+    bridge : bvi_nb.bridges.Bridge
+        Beam or slab-girder bridge.
+    vehicle : MovingForce, MovingMass, Oscillator or list of (vehicle, lane_y, entry_x)
+        One vehicle (on lane ``lane_y``, entering at ``x = 0``) or several; ``entry_x`` [m]
+        is each vehicle's position at ``t = 0`` (<= 0) before the approach is added.
+    speed : float
+        Common speed ``v`` [m/s], > 0.
+    lane_y : float, optional
+        Lane of a single vehicle [m]; default the deck centre line (ignored for beams).
+    profile : Profiles, optional
+        Roughness samples (``None`` = smooth surface); all samples are carried in one
+        batched march. Read at the distance travelled from the rearmost vehicle's start.
+    dt : float, optional
+        Time step [s]; default 1/20 of the shortest of the vehicle period and the period of
+        the highest roughness frequency at this speed (and at most 1/50 of the bridge's
+        first period and 1/200 of the crossing). Rounded down so the crossing is a whole
+        number of steps. Must resolve both with at least 10 steps per period.
+    n_modes : int, optional
+        Number of bridge modes retained; ``None`` = all (the full FE model).
+    nodes : sequence of int, optional
+        Paper-style node numbers to output (w at the node).
+    points : sequence of (x, y), optional
+        Further output points [m] (``y`` ignored on a beam). With neither ``nodes`` nor
+        ``points``, the output is midspan on the lane.
+    approach : float
+        Approach length before the bridge [m] over which the vehicle already rides the
+        rough road (bridge at rest).
+    free_time : float
+        Free-vibration time after the last vehicle leaves [s].
+    kinematics : bool
+        Also return bridge velocity and acceleration at the outputs.
+
+    Returns
+    -------
+    Crossing
+    """
+    if not np.isfinite(speed) or speed <= 0:
+        raise ValueError(f"speed must be > 0 m/s, got {speed}")
+    if not np.isfinite(approach) or approach < 0:
+        raise ValueError(f"approach must be >= 0 m, got {approach}")
+    if not np.isfinite(free_time) or free_time < 0:
+        raise ValueError(f"free_time must be >= 0 s, got {free_time}")
+    placements = _placements(vehicle, lane_y, bridge)
+    for place in placements:
+        bridge.check_lane(place.lane_y)
+    if profile is not None and not isinstance(profile, Profiles):
+        raise ValueError("profile must be a bvi_nb.roughness.Profiles (or None for smooth)")
+
+    length = float(bridge.length)
+    start_x = np.array([p.entry_x - approach for p in placements])
+    rear = float(start_x.min())
+    crossing_time = (length - rear) / speed
+    f_road = None
+    if profile is not None and np.any(profile.elevation != 0.0):
+        f_road = profile.highest_frequency
+    if dt is None:
+        dt = _default_dt(bridge, placements, speed, f_road, crossing_time)
+    if not np.isfinite(dt) or dt <= 0:
+        raise ValueError(f"dt must be > 0 s, got {dt}")
+    n_cross = int(np.ceil(crossing_time / dt - 1e-9))
+    dt = crossing_time / n_cross
+    _check_dt(dt, placements, speed, f_road)
+    n_free = int(round(free_time / dt))
+    nt = n_cross + n_free + 1
+    t = np.arange(nt) * dt
+    positions = start_x[None, :] + speed * t[:, None]  # (nt, n_veh)
+    # snap rounding noise so the rearmost vehicle is exactly at x = L at the last crossing step
+    positions[np.abs(positions - length) < 1e-9 * length] = length
+
+    # road input per vehicle: r, r', r'' at the distance travelled (held after exit)
+    travelled = np.minimum(positions, length) - rear
+    n_samples = 1 if profile is None else profile.n_samples
+    n_veh = len(placements)
+    road = np.zeros((3, n_samples, nt, n_veh))
+    if profile is not None:
+        need = travelled.max()
+        if profile.x[0] + need > profile.x[-1] + 1e-9 * max(1.0, need):
+            raise ValueError(
+                f"the roughness profile ({profile.length:.3f} m) is shorter than the path "
+                f"({need:.3f} m = approach + rearmost entry offset + span)")
+        for i in range(n_veh):
+            s = profile.x[0] + travelled[:, i]
+            road[0, :, :, i], road[1, :, :, i] = profile.at(s)
+            if isinstance(placements[i].vehicle, MovingMass):
+                road[2, :, :, i] = profile.curvature(s)
+            exited = positions[:, i] > length
+            road[1, :, exited, i] = 0.0
+            road[2, :, exited, i] = 0.0
+
+    # bridge in modal coordinates
+    n_dof = bridge.n_dof
+    n_q = n_dof if n_modes is None else int(n_modes)
+    if not 1 <= n_q <= n_dof:
+        raise ValueError(f"n_modes must be between 1 and {n_dof}, got {n_modes}")
+    omega = 2 * np.pi * bridge.frequencies(n_q)
+    phi = bridge.modes(n_q)
+    alpha, beta_r = bridge.rayleigh
+    modal_damping = alpha + beta_r * omega**2
+
+    labels, out_xy, out_dofs, out_values = _outputs(
+        bridge, nodes, points, placements[0].lane_y)
+    out_rows = _rows_in_modes(phi, out_dofs, out_values)  # (n_out, n_q)
+    static = static_response(bridge, placements, positions, out_dofs, out_values)
+
+    # contact rows in modal coordinates per vehicle and step: N, N_x, N_xx (nt, n_q)
+    contact = np.zeros((n_veh, 3, nt, n_q))
+    for i, place in enumerate(placements):
+        x = positions[:, i]
+        on = (x >= 0.0) & (x <= length)
+        if np.any(on):
+            d, v, vx, vxx = bridge.shape_rows(x[on], np.full(on.sum(), place.lane_y))
+            contact[i, 0, on] = _rows_in_modes(phi, d, v)
+            contact[i, 1, on] = _rows_in_modes(phi, d, vx)
+            contact[i, 2, on] = _rows_in_modes(phi, d, vxx)
+
+    oscillators = [i for i, p in enumerate(placements) if isinstance(p.vehicle, Oscillator)]
+    osc_index = {i: n_q + j for j, i in enumerate(oscillators)}
+    n_z = n_q + len(oscillators)
+
+    def embed(row: np.ndarray) -> np.ndarray:
+        out = np.zeros(n_z)
+        out[:n_q] = row
+        return out
+
+    unit = np.eye(n_z)
+    diag_m = np.ones(n_z)
+    diag_c = np.zeros(n_z)
+    diag_k = np.zeros(n_z)
+    diag_c[:n_q] = modal_damping
+    diag_k[:n_q] = omega**2
+    for i in oscillators:
+        veh = placements[i].vehicle
+        diag_m[osc_index[i]] = veh.mass
+        diag_c[osc_index[i]] = veh.damping
+        diag_k[osc_index[i]] = veh.stiffness
+
+    beta, gamma = NEWMARK_BETA, NEWMARK_GAMMA
+    a0, a1 = 1 / (beta * dt**2), gamma / (beta * dt)
+    a2, a3 = 1 / (beta * dt), 1 / (2 * beta) - 1
+    a4, a5 = gamma / beta - 1, dt / 2 * (gamma / beta - 2)
+    a6, a7 = dt * (1 - gamma), gamma * dt
+
+    def operators(step: int):
+        """M, C, K at a step as (diag, [u], [v]) lists, and the deterministic load."""
+        terms = {"m": ([], []), "c": ([], []), "k": ([], []), "eff": ([], [])}
+        load = np.zeros(n_z)
+        for i, place in enumerate(placements):
+            veh = place.vehicle
+            n = embed(contact[i, 0, step])
+            nx = embed(contact[i, 1, step])
+            if not (np.any(n) or np.any(nx)):  # off the deck (at a support N = 0, N_x != 0)
+                continue
+            if isinstance(veh, Oscillator):
+                e = unit[osc_index[i]]
+                terms["m"][0].append(veh.mass * n)
+                terms["m"][1].append(e)
+                terms["c"][0].append(e)
+                terms["c"][1].append(-veh.damping * n)
+                terms["k"][0].append(e)
+                terms["k"][1].append(-(veh.damping * speed * nx + veh.stiffness * n))
+                terms["eff"][0].extend([a0 * veh.mass * n, e])
+                terms["eff"][1].extend([e, -((a1 * veh.damping + veh.stiffness) * n
+                                             + veh.damping * speed * nx)])
+                load -= veh.mass * GRAVITY * n
+            elif isinstance(veh, MovingMass):
+                nxx = embed(contact[i, 2, step])
+                terms["m"][0].append(n)
+                terms["m"][1].append(veh.mass * n)
+                terms["c"][0].append(n)
+                terms["c"][1].append(2 * veh.mass * speed * nx)
+                terms["k"][0].append(n)
+                terms["k"][1].append(veh.mass * speed**2 * nxx)
+                terms["eff"][0].append(n)
+                terms["eff"][1].append(veh.mass * (a0 * n + 2 * a1 * speed * nx
+                                                   + speed**2 * nxx))
+                load -= veh.mass * GRAVITY * n
+            else:
+                load -= veh.weight * n
+        return terms, load
+
+    def sample_load(step: int) -> np.ndarray:
+        """Roughness part of the load, (n_samples, n_z)."""
+        f = np.zeros((n_samples, n_z))
+        for i, place in enumerate(placements):
+            veh = place.vehicle
+            if isinstance(veh, Oscillator):
+                f[:, osc_index[i]] = (veh.damping * speed * road[1, :, step, i]
+                                      + veh.stiffness * road[0, :, step, i])
+            elif isinstance(veh, MovingMass) and np.any(contact[i, 0, step]):
+                f -= (veh.mass * speed**2 * road[2, :, step, i])[:, None] * embed(
+                    contact[i, 0, step])
+        return f
+
+    # initial state
+    z = np.zeros((n_samples, n_z))
+    zd = np.zeros((n_samples, n_z))
+    for i in oscillators:
+        z[:, osc_index[i]] = road[0, :, 0, i]
+        zd[:, osc_index[i]] = speed * road[1, :, 0, i]
+    terms, load = operators(0)
+    mass_op = _LowRank(diag_m, *terms["m"])
+    damp_op = _LowRank(diag_c, *terms["c"])
+    stiff_op = _LowRank(diag_k, *terms["k"])
+    rhs = load + sample_load(0) - damp_op.apply(zd) - stiff_op.apply(z)
+    zdd = mass_op.solver()(rhs)
+
+    displacement = np.empty((n_samples, nt, len(labels)))
+    velocity = np.empty_like(displacement) if kinematics else None
+    acceleration = np.empty_like(displacement) if kinematics else None
+    contact_force = np.empty((n_samples, nt, n_veh))
+    veh_disp = np.empty((n_samples, nt, n_veh))
+    veh_acc = np.empty((n_samples, nt, n_veh))
+
+    def record(step: int) -> None:
+        q, qd, qdd = z[:, :n_q], zd[:, :n_q], zdd[:, :n_q]
+        for o in range(len(labels)):
+            displacement[:, step, o] = (q * out_rows[o]).sum(axis=1)
+            if kinematics:
+                velocity[:, step, o] = (qd * out_rows[o]).sum(axis=1)
+                acceleration[:, step, o] = (qdd * out_rows[o]).sum(axis=1)
+        for i, place in enumerate(placements):
+            veh = place.vehicle
+            if isinstance(veh, Oscillator):
+                veh_disp[:, step, i] = z[:, osc_index[i]]
+                veh_acc[:, step, i] = zdd[:, osc_index[i]]
+                contact_force[:, step, i] = -veh.mass * (GRAVITY + zdd[:, osc_index[i]])
+                continue
+            n, nx, nxx = contact[i, :, step]
+            veh_disp[:, step, i] = (q * n).sum(axis=1) + road[0, :, step, i]
+            acc = ((qdd * n).sum(axis=1) + 2 * speed * (qd * nx).sum(axis=1)
+                   + speed**2 * (q * nxx).sum(axis=1) + speed**2 * road[2, :, step, i])
+            veh_acc[:, step, i] = acc
+            if isinstance(veh, MovingMass):
+                contact_force[:, step, i] = -veh.mass * (GRAVITY + acc)
+            else:
+                contact_force[:, step, i] = -veh.weight
+
+    record(0)
+    for step in range(1, nt):
+        terms, load = operators(step)
+        mass_op = _LowRank(diag_m, *terms["m"])
+        damp_op = _LowRank(diag_c, *terms["c"])
+        stiff_op = _LowRank(diag_k, *terms["k"])
+        effective = _LowRank(a0 * diag_m + a1 * diag_c + diag_k, *terms["eff"])
+        rhs = (load + sample_load(step)
+               + mass_op.apply(a0 * z + a2 * zd + a3 * zdd)
+               + damp_op.apply(a1 * z + a4 * zd + a5 * zdd))
+        z_new = effective.solver()(rhs)
+        zdd_new = a0 * (z_new - z) - a2 * zd - a3 * zdd
+        zd = zd + a6 * zdd + a7 * zdd_new
+        z, zdd = z_new, zdd_new
+        record(step)
+
+    return Crossing(
+        t=t, displacement=displacement, static=static, contact_force=contact_force,
+        vehicle_displacement=veh_disp, vehicle_acceleration=veh_acc,
+        vehicle_position=positions, output_labels=labels, output_xy=out_xy, dt=float(dt),
+        speed=float(speed), n_modes=n_q, velocity=velocity, acceleration=acceleration,
+        info={"n_dof": n_dof, "approach": float(approach), "free_time": n_free * dt},
+    )
