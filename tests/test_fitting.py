@@ -1,0 +1,453 @@
+"""Tests for bvi_nb.fitting: double log-normal (two-component log-normal mixture) fits.
+
+Reference values come from the generating parameters, from sampling-error formulas or from
+independent scipy computations, never from earlier outputs of the code under test.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate, stats
+
+from bvi_nb.fitting import (
+    MIN_SAMPLES_MIXTURE,
+    DoubleLogNormal,
+    compare_fits,
+    fit_double_lognormal,
+    fit_lognormal,
+)
+
+W_TRUE = 0.3
+MU_TRUE = (0.05, 0.3)
+SIGMA_TRUE = (0.03, 0.08)
+
+
+def mixture_samples(n: int, seed: int, w=W_TRUE, mu=MU_TRUE, sigma=SIGMA_TRUE) -> np.ndarray:
+    """DAF samples drawn with numpy directly (independent of DoubleLogNormal.rvs)."""
+    rng = np.random.default_rng(seed)
+    first = rng.random(n) < w
+    y = np.where(first, rng.normal(mu[0], sigma[0], n), rng.normal(mu[1], sigma[1], n))
+    return np.exp(y)
+
+
+def scipy_mixture_pdf(x, w, mu, sigma):
+    """Independent mixture density from scipy.stats.lognorm."""
+    return w[0] * stats.lognorm.pdf(x, sigma[0], scale=np.exp(mu[0])) + w[1] * stats.lognorm.pdf(
+        x, sigma[1], scale=np.exp(mu[1])
+    )
+
+
+@pytest.fixture(scope="module")
+def bimodal():
+    return mixture_samples(4000, seed=20240601)
+
+
+@pytest.fixture(scope="module")
+def bimodal_fit(bimodal):
+    return fit_double_lognormal(bimodal)
+
+
+@pytest.fixture(scope="module")
+def unimodal():
+    rng = np.random.default_rng(7)
+    return np.exp(rng.normal(0.1, 0.05, 1500))
+
+
+# ----------------------------------------------------------------- parameter recovery
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_recovers_known_mixture(seed):
+    n = 4000
+    fit = fit_double_lognormal(mixture_samples(n, seed))
+    w = np.array([W_TRUE, 1 - W_TRUE])
+    mu, sigma = np.array(MU_TRUE), np.array(SIGMA_TRUE)
+    # complete-data standard errors; the components are > 3 sigma apart, so the
+    # information lost to unknown labels is small; allow 4 standard errors.
+    se_w = math.sqrt(W_TRUE * (1 - W_TRUE) / n)
+    se_mu = sigma / np.sqrt(n * w)
+    se_sigma = sigma / np.sqrt(2 * n * w)
+    assert abs(fit.weight[0] - W_TRUE) < 4 * se_w
+    np.testing.assert_array_less(np.abs(fit.mu - mu), 4 * se_mu)
+    np.testing.assert_array_less(np.abs(fit.sigma - sigma), 4 * se_sigma)
+    assert fit.mu[0] <= fit.mu[1]
+    assert fit.weight.sum() == pytest.approx(1.0, abs=1e-12)
+    assert fit.n == n
+    assert fit.converged
+    # fitted KS distance well below the 1 % critical value 1.63/sqrt(n)
+    assert fit.ks < 1.63 / math.sqrt(n)
+
+
+def test_mean_matches_sample_mean(bimodal, bimodal_fit):
+    se = bimodal.std() / math.sqrt(bimodal.size)
+    assert abs(bimodal_fit.mean() - bimodal.mean()) < 3 * se
+    exact = sum(
+        wk * math.exp(mk + sk**2 / 2)
+        for wk, mk, sk in zip([W_TRUE, 1 - W_TRUE], MU_TRUE, SIGMA_TRUE, strict=True)
+    )
+    assert abs(bimodal_fit.mean() - exact) < 4 * se
+
+
+def test_single_lognormal_special_case(unimodal):
+    x = unimodal
+    mix = fit_double_lognormal(x)
+    one = fit_lognormal(x)
+    # nested model: the mixture can never be worse than the single log-normal
+    assert mix.loglik >= one.loglik - 1e-9 * abs(one.loglik)
+    # no spurious bimodality: components closer than 2 sigma (unimodal) or one small weight
+    separation = abs(mix.mu[1] - mix.mu[0]) / mix.sigma.max()
+    assert separation < 2.0 or mix.weight.min() < 0.2
+    # same distribution within sampling error
+    se_mean = x.std() / math.sqrt(x.size)
+    assert abs(mix.mean() - one.mean()) < se_mean
+    grid = np.linspace(x.min(), x.max(), 400)
+    assert np.max(np.abs(mix.cdf(grid) - one.cdf(grid))) < 1.36 / math.sqrt(x.size)
+    # the likelihood-ratio gain of 3 extra parameters stays modest (chi2_3, 99.9 %)
+    assert 2 * (mix.loglik - one.loglik) < stats.chi2.ppf(0.999, 3)
+
+
+def test_lognormal_fit_matches_scipy(unimodal):
+    one = fit_lognormal(unimodal)
+    s, loc, scale = stats.lognorm.fit(unimodal, floc=0)
+    assert loc == 0
+    assert one.sigma == pytest.approx(s, rel=1e-6)
+    assert one.mu == pytest.approx(math.log(scale), rel=1e-6, abs=1e-9)
+    ref = stats.lognorm(s, scale=scale)
+    assert one.loglik == pytest.approx(ref.logpdf(unimodal).sum(), rel=1e-9)
+    assert one.ks == pytest.approx(stats.kstest(unimodal, one.cdf).statistic, abs=1e-12)
+    assert one.aic == pytest.approx(2 * 2 - 2 * one.loglik)
+    assert one.bic == pytest.approx(2 * math.log(unimodal.size) - 2 * one.loglik)
+    q = np.array([0.01, 0.3, 0.5, 0.9])
+    np.testing.assert_allclose(one.ppf(q), ref.ppf(q), rtol=1e-9)
+    np.testing.assert_allclose(one.pdf(q + 0.8), ref.pdf(q + 0.8), rtol=1e-9)
+    assert one.mean() == pytest.approx(ref.mean(), rel=1e-12)
+    assert one.var() == pytest.approx(ref.var(), rel=1e-9)
+
+
+# ----------------------------------------------------------------- distribution functions
+
+
+DISTS = {
+    "known-bimodal": DoubleLogNormal([W_TRUE, 1 - W_TRUE], MU_TRUE, SIGMA_TRUE),
+    "unequal-spread": DoubleLogNormal([0.8, 0.2], [0.1, 0.2], [0.02, 0.4]),
+    "narrow": DoubleLogNormal([0.5, 0.5], [0.0, 0.0], [1e-4, 0.05]),
+}
+
+
+@pytest.fixture(params=sorted(DISTS) + ["fitted"])
+def dist(request, bimodal_fit):
+    return bimodal_fit if request.param == "fitted" else DISTS[request.param]
+
+
+def test_pdf_matches_scipy_mixture(dist):
+    x = np.linspace(0.5, 2.5, 301)
+    np.testing.assert_allclose(
+        dist.pdf(x), scipy_mixture_pdf(x, dist.weight, dist.mu, dist.sigma), rtol=1e-10, atol=1e-300
+    )
+
+
+def test_pdf_integrates_to_one(dist):
+    # split at a few interior points so quad sees narrow peaks
+    cuts = [0.0, *np.exp(np.r_[dist.mu - 8 * dist.sigma, dist.mu, dist.mu + 8 * dist.sigma])]
+    cuts = sorted(cuts)
+    total = sum(
+        integrate.quad(dist.pdf, a, b, limit=200)[0]
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True)
+    )
+    total += integrate.quad(dist.pdf, cuts[-1], np.inf, limit=200)[0]
+    assert total == pytest.approx(1.0, abs=1e-8)
+
+
+def test_mean_is_first_moment(dist):
+    cuts = sorted(np.exp(np.r_[dist.mu - 10 * dist.sigma, dist.mu, dist.mu + 10 * dist.sigma]))
+    m = sum(
+        integrate.quad(lambda t: t * dist.pdf(t), a, b, limit=200)[0]
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True)
+    )
+    assert dist.mean() == pytest.approx(m, rel=1e-7)
+
+
+def test_cdf_ppf_roundtrip(dist):
+    q = np.r_[1e-10, 1e-4, np.linspace(0.01, 0.99, 51), 1 - 1e-6]
+    x = dist.ppf(q)
+    assert np.all(np.isfinite(x)) and np.all(x > 0)
+    np.testing.assert_allclose(dist.cdf(x), q, rtol=1e-10, atol=1e-14)
+    xs = np.exp(np.linspace(np.log(x[1]), np.log(x[-2]), 50))  # cdf in [1e-4, 0.99]
+    np.testing.assert_allclose(dist.ppf(dist.cdf(xs)), xs, rtol=1e-9)
+    # ppf edge cases
+    assert dist.ppf(0.0) == 0.0
+    assert dist.ppf(1.0) == np.inf
+    assert np.all(np.isnan(dist.ppf([-0.1, 1.5, np.nan])))
+    assert np.ndim(dist.ppf(0.5)) == 0
+
+
+def test_cdf_monotone_and_bounded(dist):
+    x = np.linspace(1e-3, 4.0, 20001)
+    c = dist.cdf(x)
+    assert np.all(np.diff(c) >= 0)
+    assert c[0] >= 0 and c[-1] <= 1
+    assert dist.cdf(1e6) == pytest.approx(1.0)
+
+
+def test_pdf_is_derivative_of_cdf(dist):
+    x = dist.ppf(np.linspace(0.02, 0.98, 41))
+    h = 1e-3 * dist.sigma.min() * x  # small against the narrowest component
+    num = (dist.cdf(x + h) - dist.cdf(x - h)) / (2 * h)
+    np.testing.assert_allclose(num, dist.pdf(x), rtol=1e-5, atol=1e-6 * dist.pdf(x).max())
+
+
+def test_nonpositive_support(dist):
+    x = np.array([-1.0, 0.0, -1e-300])
+    np.testing.assert_array_equal(dist.pdf(x), 0.0)
+    np.testing.assert_array_equal(dist.cdf(x), 0.0)
+    assert np.all(dist.logpdf(x) == -np.inf)
+    assert np.ndim(dist.pdf(1.1)) == 0 and np.ndim(dist.cdf(1.1)) == 0
+
+
+def test_rvs_follow_the_distribution():
+    d = DISTS["known-bimodal"]
+    x = d.rvs(5000, seed=11)
+    assert x.shape == (5000,)
+    assert stats.kstest(x, d.cdf).statistic < 1.63 / math.sqrt(x.size)
+    np.testing.assert_array_equal(x, d.rvs(5000, seed=11))
+    assert d.var() == pytest.approx(x.var(), rel=0.1)
+
+
+# ----------------------------------------------------------------- goodness of fit
+
+
+def test_loglik_is_sum_of_log_pdf(bimodal, bimodal_fit):
+    f = bimodal_fit
+    assert f.loglik == pytest.approx(np.sum(np.log(f.pdf(bimodal))), rel=1e-12)
+    assert f.loglik == pytest.approx(np.sum(f.logpdf(bimodal)), rel=1e-12)
+    # in DAF space: includes the Jacobian 1/x (independent scipy density)
+    ref = np.log(scipy_mixture_pdf(bimodal, f.weight, f.mu, f.sigma)).sum()
+    assert f.loglik == pytest.approx(ref, rel=1e-10)
+
+
+def test_aic_bic_ks(bimodal, bimodal_fit):
+    f = bimodal_fit
+    n = bimodal.size
+    assert f.aic == pytest.approx(2 * 5 - 2 * f.loglik)
+    assert f.bic == pytest.approx(5 * math.log(n) - 2 * f.loglik)
+    assert f.ks == pytest.approx(stats.kstest(bimodal, f.cdf).statistic, abs=1e-12)
+
+
+def test_em_reaches_a_stationary_point(bimodal, bimodal_fit):
+    """Perturbing the fitted parameters must not increase the log-likelihood."""
+    f = bimodal_fit
+    base = f.loglik
+    for i, scale in [(0, 1e-3), (1, 1e-3)]:
+        for sign in (-1, 1):
+            mu = f.mu.copy()
+            mu[i] += sign * scale * f.sigma[i]
+            sig = f.sigma.copy()
+            sig[i] *= 1 + sign * scale
+            for m, s in [(mu, f.sigma), (f.mu, sig)]:
+                other = DoubleLogNormal(f.weight, m, s)
+                assert other.logpdf(bimodal).sum() <= base + 1e-6
+    for dw in (-1e-3, 1e-3):
+        w = f.weight + np.array([dw, -dw])
+        assert DoubleLogNormal(w, f.mu, f.sigma).logpdf(bimodal).sum() <= base + 1e-6
+
+
+def test_more_starts_never_worse(unimodal):
+    ll1 = fit_double_lognormal(unimodal, n_starts=1).loglik
+    ll2 = fit_double_lognormal(unimodal, n_starts=2).loglik
+    assert ll2 >= ll1
+    assert ll1 >= fit_lognormal(unimodal).loglik - 1e-9 * abs(ll1)
+
+
+# ----------------------------------------------------------------- compare_fits
+
+
+def test_compare_fits_prefers_mixture_on_bimodal(bimodal):
+    table = compare_fits(bimodal)
+    names = [r["model"] for r in table]
+    assert names == [
+        "double log-normal",
+        "log-normal",
+        "shifted log-normal (DAF-1)",
+        "Gumbel",
+        "GEV",
+    ]
+    assert [r["n_params"] for r in table] == [5, 2, 2, 2, 3]
+    applicable = [r for r in table if r["applicable"]]
+    best = min(applicable, key=lambda r: r["aic"])
+    assert best["model"] == "double log-normal"
+    assert table.best("aic") == "double log-normal"
+    assert table.best("bic") == "double log-normal"
+    for r in applicable:
+        assert r["aic"] == pytest.approx(2 * r["n_params"] - 2 * r["loglik"])
+        assert r["bic"] == pytest.approx(r["n_params"] * math.log(bimodal.size) - 2 * r["loglik"])
+        assert r["ks"] == pytest.approx(stats.kstest(bimodal, r["dist"].cdf).statistic, abs=1e-12)
+    # GEV nests Gumbel (shape 0): its MLE cannot be worse
+    assert table["GEV"]["loglik"] >= table["Gumbel"]["loglik"] - 1e-6
+    # the Gumbel row is scipy's MLE
+    loc, scale = stats.gumbel_r.fit(bimodal)
+    ref = stats.gumbel_r.logpdf(bimodal, loc, scale).sum()
+    assert table["Gumbel"]["loglik"] == pytest.approx(ref, rel=1e-9)
+    # the mixture row agrees with the direct fit
+    assert table["double log-normal"]["loglik"] == pytest.approx(
+        fit_double_lognormal(bimodal).loglik, rel=1e-12
+    )
+
+
+def test_compare_fits_shifted_not_applicable(bimodal):
+    assert np.any(bimodal <= 1)  # mu1 = 0.05, sigma1 = 0.03: some DAF below 1
+    row = compare_fits(bimodal)["shifted log-normal (DAF-1)"]
+    assert not row["applicable"]
+    assert all(math.isnan(row[k]) for k in ("loglik", "aic", "bic", "ks"))
+    assert str(int(np.sum(bimodal <= 1))) in row["note"]
+    assert "> 1" in row["note"]
+    assert row["dist"] is None
+
+
+def test_compare_fits_shifted_applicable_when_all_above_one():
+    rng = np.random.default_rng(5)
+    x = 1.0 + np.exp(rng.normal(-2.0, 0.4, 800))
+    table = compare_fits(x)
+    row = table["shifted log-normal (DAF-1)"]
+    assert row["applicable"]
+    s, _, scale = stats.lognorm.fit(x - 1, floc=0)
+    assert row["loglik"] == pytest.approx(stats.lognorm.logpdf(x - 1, s, scale=scale).sum())
+    # the data were generated from this model: it beats the plain log-normal
+    assert row["aic"] < table["log-normal"]["aic"]
+
+
+def test_compare_fits_text_table(bimodal):
+    table = compare_fits(bimodal)
+    text = table.to_text()
+    assert str(table) == text
+    lines = text.splitlines()
+    assert len(lines) == 2 + len(table)
+    for r in table:
+        line = next(ln for ln in lines if ln.startswith(r["model"]))
+        if r["applicable"]:
+            assert f"{r['loglik']:.3f}" in line and f"{r['aic']:.3f}" in line
+            assert f"{r['ks']:.4f}" in line
+        else:
+            assert "n/a" in line
+    # fixed width: the numeric columns end at the same offset on every row
+    end = lines[0].index("KS") + 2
+    for ln in lines[2:]:
+        assert ln[end - 3 : end].strip() != "" and ln[end : end + 2] in ("", "  ")
+
+
+# ----------------------------------------------------------------- invalid input
+
+
+@pytest.mark.parametrize("func", [fit_double_lognormal, fit_lognormal, compare_fits])
+def test_rejects_non_positive(func):
+    x = np.r_[np.linspace(1.0, 1.5, 20), 0.0, -0.2]
+    with pytest.raises(ValueError, match=r"2 of 22 .*<= 0 \(minimum -0\.2\)"):
+        func(x)
+
+
+@pytest.mark.parametrize("func", [fit_double_lognormal, fit_lognormal, compare_fits])
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_rejects_non_finite(func, bad):
+    x = np.r_[np.linspace(1.0, 1.5, 20), bad]
+    with pytest.raises(ValueError, match="finite"):
+        func(x)
+
+
+def test_rejects_too_few():
+    x = np.linspace(1.0, 1.5, MIN_SAMPLES_MIXTURE - 1)
+    with pytest.raises(ValueError, match=f"at least {MIN_SAMPLES_MIXTURE} samples, got 9"):
+        fit_double_lognormal(x)
+    with pytest.raises(ValueError, match="at least"):
+        compare_fits(x)
+    fit_lognormal(x)  # the single log-normal only needs two distinct values
+    fit_double_lognormal(np.linspace(1.0, 1.5, MIN_SAMPLES_MIXTURE))
+    with pytest.raises(ValueError, match="at least 2"):
+        fit_lognormal([1.2])
+
+
+@pytest.mark.parametrize("func", [fit_double_lognormal, fit_lognormal, compare_fits])
+def test_rejects_not_1d(func):
+    with pytest.raises(ValueError, match="1-D"):
+        func(np.linspace(1.0, 1.5, 40).reshape(20, 2))
+    with pytest.raises(ValueError, match="1-D"):
+        func(1.2)
+
+
+@pytest.mark.parametrize("func", [fit_double_lognormal, fit_lognormal])
+def test_rejects_identical(func):
+    with pytest.raises(ValueError, match="identical"):
+        func(np.full(50, 1.1))
+
+
+def test_rejects_bad_options_and_params():
+    x = np.linspace(1.0, 1.5, 30)
+    with pytest.raises(ValueError, match="n_starts"):
+        fit_double_lognormal(x, n_starts=0)
+    with pytest.raises(ValueError):
+        fit_double_lognormal(x, tol=-1.0)
+    with pytest.raises(ValueError, match="sum to 1"):
+        DoubleLogNormal([0.5, 0.6], [0, 0], [1, 1])
+    with pytest.raises(ValueError, match="sigma"):
+        DoubleLogNormal([0.5, 0.5], [0, 0], [1, 0])
+
+
+# ----------------------------------------------------------------- degenerate data
+
+
+@pytest.mark.parametrize(
+    "x",
+    [
+        np.r_[np.full(200, 1.1), np.linspace(1.0, 1.5, 10)],
+        np.r_[np.full(10, 1.1), np.full(10, 1.3)],
+        np.r_[np.full(50, 1.05), np.full(3, 1.2), 1.21, 1.4],
+    ],
+    ids=["spike+spread", "two-values", "spike+few"],
+)
+def test_degenerate_data_is_finite(x):
+    fit = fit_double_lognormal(x)
+    floor = 1e-3 * np.log(x).std()
+    for v in (fit.loglik, fit.aic, fit.bic, fit.ks):
+        assert np.isfinite(v)
+    assert np.all(np.isfinite(fit.mu)) and np.all(np.isfinite(fit.sigma))
+    assert np.all(fit.sigma >= floor * (1 - 1e-12))
+    assert np.all(fit.weight >= 1e-6 * (1 - 1e-9)) and np.all(fit.weight <= 1 - 1e-6 * (1 - 1e-9))
+    assert np.all(np.isfinite(fit.pdf(x)))
+    assert fit.loglik == pytest.approx(np.sum(np.log(fit.pdf(x))), rel=1e-12)
+    assert fit.loglik >= fit_lognormal(x).loglik
+    table = compare_fits(x)
+    assert np.isfinite(table["double log-normal"]["aic"])
+
+
+# ----------------------------------------------------------------- determinism, invariance
+
+
+def test_deterministic(bimodal, bimodal_fit):
+    again = fit_double_lognormal(bimodal)
+    for name in ("weight", "mu", "sigma"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(bimodal_fit, name))
+    assert again.loglik == bimodal_fit.loglik
+    assert again.ks == bimodal_fit.ks
+
+
+def test_order_and_scale_invariance(bimodal, bimodal_fit):
+    rng = np.random.default_rng(3)
+    shuffled = fit_double_lognormal(rng.permutation(bimodal))
+    np.testing.assert_allclose(shuffled.mu, bimodal_fit.mu, rtol=1e-6)
+    np.testing.assert_allclose(shuffled.sigma, bimodal_fit.sigma, rtol=1e-6)
+    np.testing.assert_allclose(shuffled.weight, bimodal_fit.weight, rtol=1e-6)
+    c = 1.7  # rescaling the DAF shifts ln DAF by ln c
+    scaled = fit_double_lognormal(c * bimodal)
+    np.testing.assert_allclose(scaled.mu, bimodal_fit.mu + math.log(c), rtol=1e-6)
+    np.testing.assert_allclose(scaled.sigma, bimodal_fit.sigma, rtol=1e-6)
+    np.testing.assert_allclose(scaled.weight, bimodal_fit.weight, rtol=1e-6)
+    assert scaled.loglik == pytest.approx(bimodal_fit.loglik - bimodal.size * math.log(c))
+
+
+def test_result_is_frozen(bimodal_fit):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        bimodal_fit.loglik = 0.0
+    with pytest.raises(ValueError):
+        bimodal_fit.mu[0] = 1.0
