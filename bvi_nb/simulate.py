@@ -60,7 +60,8 @@ import scipy.sparse.linalg as spla
 from .roughness import Profiles
 from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, Placement
 
-__all__ = ["Crossing", "crossing", "static_response", "NEWMARK_BETA", "NEWMARK_GAMMA"]
+__all__ = ["Crossing", "crossing", "default_dt", "static_response", "NEWMARK_BETA",
+           "NEWMARK_GAMMA"]
 
 NEWMARK_BETA = 0.25
 NEWMARK_GAMMA = 0.5
@@ -314,6 +315,22 @@ class _LowRank:
             return out
 
         return solve
+
+
+def default_dt(bridge, vehicle, *, speed: float, lane_y: float | None = None,
+               f_road: float | None = None, approach: float = 0.0) -> float:
+    """The time step [s] :func:`crossing` uses when ``dt`` is not given.
+
+    1/20 of the shortest of the vehicle periods and the period ``1/(v f_road)`` of the
+    highest roughness frequency ``f_road`` [cycle/m] (``None`` = smooth), at most 1/50 of the
+    bridge's first period and 1/200 of the crossing time, then shortened so the crossing is
+    a whole number of steps.
+    """
+    placements = _placements(vehicle, lane_y, bridge)
+    rear = min(p.entry_x - approach for p in placements)
+    crossing_time = (bridge.length - rear) / speed
+    dt = _default_dt(bridge, placements, speed, f_road, crossing_time)
+    return crossing_time / int(np.ceil(crossing_time / dt - 1e-9))
 
 
 # --------------------------------------------------------------------------- solver

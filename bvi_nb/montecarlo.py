@@ -1,0 +1,390 @@
+"""Monte Carlo over roughness samples: response statistics and DAF per sample.
+
+Each chunk of samples is one batched time march (:func:`bvi_nb.simulate.crossing`).
+
+Determinism
+-----------
+Sample ``k`` of a study with root ``seed`` always has the same profile -- the ``k``-th
+child of ``numpy.random.SeedSequence(seed)`` (see :mod:`bvi_nb.roughness`) -- and the
+solver's per-sample arithmetic does not depend on the batch, so every chunk size, every
+executor and any number of workers give bitwise the same DAF. The mean and standard
+deviation histories are accumulated sample by sample in sample order (Welford's update),
+never in completion order, so they are bitwise identical too.
+
+Resuming
+--------
+With ``checkpoint=path`` the accumulated state is written after every chunk; a run
+interrupted and restarted with the same arguments resumes after the last saved chunk and
+ends with the same numbers as an uninterrupted run. A checkpoint made with other inputs is
+refused, and :meth:`MonteCarloResult.save` refuses to overwrite an existing file unless
+``overwrite=True``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from collections.abc import Sequence
+from concurrent.futures import Executor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .roughness import sample
+from .simulate import crossing, default_dt
+from .vehicles import MovingForce, MovingMass, Oscillator, Placement
+
+__all__ = ["MonteCarloResult", "run", "load", "describe"]
+
+_ARRAYS = ("t", "mean", "std", "daf", "smooth", "smooth_daf", "static")
+
+
+@dataclass(frozen=True, eq=False)
+class MonteCarloResult:
+    """Statistics of a Monte Carlo crossing study (SI units, displacement upward positive).
+
+    Attributes
+    ----------
+    t : ndarray (nt,)
+        Time [s].
+    mean, std : ndarray (nt, n_outputs)
+        Ensemble mean and standard deviation (``ddof=1``) of the displacement [m].
+    daf : ndarray (n_samples, n_outputs)
+        Dynamic amplification factor of every sample at every output.
+    smooth : ndarray (nt, n_outputs)
+        Displacement history for the smooth surface [m] (deterministic).
+    smooth_daf : ndarray (n_outputs,)
+        DAF for the smooth surface.
+    static : ndarray (nt, n_outputs)
+        Quasi-static displacement (the DAF denominator) [m].
+    output_labels : tuple of str
+    inputs : dict
+        JSON-serialisable description of everything that produced the result.
+    """
+
+    t: np.ndarray
+    mean: np.ndarray
+    std: np.ndarray
+    daf: np.ndarray
+    smooth: np.ndarray
+    smooth_daf: np.ndarray
+    static: np.ndarray
+    output_labels: tuple[str, ...]
+    inputs: dict = field(default_factory=dict)
+
+    @property
+    def n_samples(self) -> int:
+        """Number of roughness samples."""
+        return self.daf.shape[0]
+
+    def daf_mean(self) -> np.ndarray:
+        """Mean DAF per output, shape (n_outputs,)."""
+        return self.daf.mean(axis=0)
+
+    def save(self, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
+        """Write to ``path`` (``.npz``, no pickles; JSON metadata inside) and return it.
+
+        Refuses to overwrite an existing file unless ``overwrite=True``.
+        """
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_suffix(".npz")
+        if path.exists() and not overwrite:
+            raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
+        meta = {"output_labels": list(self.output_labels), "inputs": self.inputs,
+                "format": "bvi_nb.montecarlo/1"}
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, metadata=np.array(json.dumps(meta)),
+                 **{name: getattr(self, name) for name in _ARRAYS})
+        os.replace(tmp, path)
+        return path
+
+
+def load(path: str | os.PathLike) -> MonteCarloResult:
+    """Read a result written by :meth:`MonteCarloResult.save` (``allow_pickle=False``)."""
+    with np.load(Path(path), allow_pickle=False) as data:
+        meta = json.loads(str(data["metadata"]))
+        arrays = {name: data[name] for name in _ARRAYS}
+    return MonteCarloResult(output_labels=tuple(meta["output_labels"]), inputs=meta["inputs"],
+                            **arrays)
+
+
+def describe(obj) -> dict:
+    """A JSON-friendly description of a vehicle, PSD or bridge (type and parameters)."""
+    if isinstance(obj, Placement):
+        return {"vehicle": describe(obj.vehicle), "lane_y": obj.lane_y, "entry_x": obj.entry_x}
+    if isinstance(obj, list | tuple):
+        return {"vehicles": [describe(_as_placement(o)) for o in obj]}
+    if hasattr(obj, "n_dof") and hasattr(obj, "frequencies"):
+        return {"type": type(obj).__name__, "kind": getattr(obj, "kind", None),
+                "length": float(obj.length), "width": float(obj.width),
+                "n_dof": int(obj.n_dof), "first_frequency_hz": float(obj.frequencies(1)[0]),
+                "rayleigh": [float(v) for v in obj.rayleigh]}
+    if dataclasses.is_dataclass(obj):
+        params = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+        params = {k: v for k, v in params.items() if v is None or np.isscalar(v)}
+        return {"type": type(obj).__name__, **_jsonable(params)}
+    return {"type": type(obj).__name__, "repr": repr(obj)}
+
+
+def _jsonable(d: dict) -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, np.generic):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+def _as_placement(item):
+    if isinstance(item, Placement):
+        return item
+    return Placement(item[0], float(item[1]), float(item[2]) if len(item) == 3 else 0.0)
+
+
+# --------------------------------------------------------------------------- workers
+
+
+@dataclass(frozen=True)
+class _Task:
+    """One chunk: everything a worker needs (distinct per chunk: ``start`` differs)."""
+
+    bridge: object
+    vehicle: object
+    psd: object
+    start: int
+    count: int
+    seed: int
+    path_length: float
+    dx: float
+    n_terms: int | None
+    crossing_kwargs: dict
+
+
+def _run_chunk(task: _Task) -> tuple[int, np.ndarray, np.ndarray]:
+    """Sample the chunk's profiles and march them together; return histories and DAF."""
+    profiles = sample(task.psd, length=task.path_length, dx=task.dx, n_samples=task.count,
+                      seed=task.seed, n_terms=task.n_terms, start=task.start)
+    res = crossing(task.bridge, task.vehicle, profile=profiles, **task.crossing_kwargs)
+    return task.start, res.displacement, res.daf()
+
+
+class _Welford:
+    """Sequential mean / variance of histories, one sample at a time (order-exact)."""
+
+    def __init__(self, shape: tuple[int, ...]):
+        self.count = 0
+        self.mean = np.zeros(shape)
+        self.m2 = np.zeros(shape)
+
+    def add(self, histories: np.ndarray) -> None:
+        for h in histories:
+            self.count += 1
+            delta = h - self.mean
+            self.mean += delta / self.count
+            self.m2 += delta * (h - self.mean)
+
+    def std(self) -> np.ndarray:
+        if self.count < 2:
+            return np.zeros_like(self.mean)
+        return np.sqrt(self.m2 / (self.count - 1))
+
+
+def _progress_bar(total: int, enabled: bool, desc: str):
+    if not enabled:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # tqdm is an optional extra: run without a bar
+        return None
+    return tqdm(total=total, desc=desc, unit="sample")
+
+
+# --------------------------------------------------------------------------- run
+
+
+def run(
+    bridge,
+    vehicle,
+    psd,
+    *,
+    n_samples: int,
+    seed: int,
+    speed: float,
+    lane_y: float | None = None,
+    nodes: Sequence[int] | None = None,
+    points: Sequence[tuple[float, float]] | None = None,
+    dt: float | None = None,
+    n_modes: int | None = None,
+    chunk_size: int | None = None,
+    executor: Executor | None = None,
+    progress: bool = True,
+    approach: float = 0.0,
+    dx: float = 0.05,
+    n_terms: int | None = None,
+    checkpoint: str | os.PathLike | None = None,
+) -> MonteCarloResult:
+    """Monte Carlo of a crossing over ``n_samples`` random roughness profiles.
+
+    Parameters
+    ----------
+    bridge : Bridge
+        From :mod:`bvi_nb.bridges` or :func:`bvi_nb.paper.bridge`.
+    vehicle : MovingForce, MovingMass, Oscillator or list of (vehicle, lane_y, entry_x)
+        As for :func:`bvi_nb.simulate.crossing`.
+    psd : HondaPSD or ISO8608PSD
+        Roughness PSD [m^3/cycle]; profiles of length ``approach + span (+ offsets)`` [m]
+        on a grid ``dx`` [m] by :func:`bvi_nb.roughness.sample`.
+    n_samples : int
+        Number of roughness samples (the paper: 1000).
+    seed : int
+        Root seed; sample ``k`` uses ``SeedSequence(seed)``'s child ``k``.
+    speed : float
+        Vehicle speed [m/s].
+    lane_y, nodes, points, dt, n_modes, approach
+        As for :func:`bvi_nb.simulate.crossing`; ``dt`` defaults to
+        :func:`bvi_nb.simulate.default_dt` for the PSD's upper cut-off and is shared by
+        every chunk and the smooth-surface run.
+    chunk_size : int, optional
+        Samples per batched march (default ``min(n_samples, 500)``); results do not depend
+        on it.
+    executor : concurrent.futures.Executor, optional
+        Runs chunks elsewhere (a ``ProcessPoolExecutor``, dask's
+        ``Client.get_executor()``); ``None`` runs in this process. Results are gathered in
+        sample order.
+    progress : bool
+        Show a tqdm progress bar (a widget in JupyterLab, text in a terminal).
+    dx : float
+        Profile grid spacing [m].
+    n_terms : int, optional
+        Number of terms of the spectral series (default from the PSD, see
+        :func:`bvi_nb.roughness.default_n_terms`).
+    checkpoint : path, optional
+        File to save progress to after every chunk and to resume from.
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples < 1:
+        raise ValueError(f"n_samples must be a positive integer, got {n_samples}")
+    n_samples = int(n_samples)
+    chunk_size = min(n_samples, 500) if chunk_size is None else int(chunk_size)
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed must be a non-negative int, got {seed!r}")
+    if not np.isfinite(speed) or speed <= 0:
+        raise ValueError(f"speed must be > 0 m/s, got {speed}")
+    if dt is None:
+        dt = default_dt(bridge, vehicle, speed=speed, lane_y=lane_y, f_road=psd.f_max,
+                        approach=approach)
+    if isinstance(vehicle, MovingForce | MovingMass | Oscillator):
+        rear = 0.0
+    else:
+        rear = min(_as_placement(v).entry_x for v in vehicle)
+    path_length = bridge.length + approach - rear
+    crossing_kwargs = dict(speed=float(speed), lane_y=lane_y, dt=float(dt), n_modes=n_modes,
+                           nodes=None if nodes is None else [int(k) for k in nodes],
+                           points=None if points is None else [tuple(map(float, p))
+                                                                for p in points],
+                           approach=float(approach))
+
+    smooth = crossing(bridge, vehicle, **crossing_kwargs)
+    inputs = {
+        "bridge": describe(bridge),
+        "vehicle": describe(vehicle),
+        "psd": describe(psd),
+        "n_samples": n_samples,
+        "seed": int(seed),
+        "speed": float(speed),
+        "lane_y": None if lane_y is None else float(lane_y),
+        "nodes": crossing_kwargs["nodes"],
+        "points": None if points is None else [list(p) for p in crossing_kwargs["points"]],
+        "dt": float(smooth.dt),
+        "n_modes": smooth.n_modes,
+        "approach": float(approach),
+        "dx": float(dx),
+        "n_terms": n_terms,
+        "bvi_nb_version": __version__,
+        "numpy_version": np.__version__,
+    }
+
+    n_out = smooth.displacement.shape[2]
+    acc = _Welford(smooth.displacement.shape[1:])
+    daf = np.full((n_samples, n_out), np.nan)
+    done = 0
+    ckpt = None if checkpoint is None else Path(checkpoint)
+    if ckpt is not None and ckpt.exists():
+        done = _resume(ckpt, inputs, acc, daf)
+
+    starts = list(range(done, n_samples, chunk_size))
+    tasks = [_Task(bridge, vehicle, psd, s, min(chunk_size, n_samples - s), int(seed),
+                   path_length, float(dx), n_terms, crossing_kwargs) for s in starts]
+    bar = _progress_bar(n_samples, progress, "Monte Carlo")
+    if bar is not None and done:
+        bar.update(done)
+
+    def consume(start: int, histories: np.ndarray, chunk_daf: np.ndarray) -> None:
+        nonlocal done
+        acc.add(histories)
+        daf[start:start + len(chunk_daf)] = chunk_daf
+        done = start + len(chunk_daf)
+        if ckpt is not None:
+            _save_checkpoint(ckpt, inputs, acc, daf, done)
+
+    try:
+        if executor is None:
+            for task in tasks:
+                consume(*_run_chunk(task))
+                if bar is not None:
+                    bar.update(task.count)
+        else:
+            futures = [executor.submit(_run_chunk, task) for task in tasks]
+            index = {id(f): i for i, f in enumerate(futures)}
+            ready: dict[int, tuple] = {}
+            next_i = 0
+            for fut in as_completed(futures):
+                i = index[id(fut)]
+                ready[i] = fut.result()
+                if bar is not None:
+                    bar.update(tasks[i].count)
+                while next_i in ready:  # accumulate in sample order only
+                    consume(*ready.pop(next_i))
+                    next_i += 1
+    finally:
+        if bar is not None:
+            bar.close()
+
+    return MonteCarloResult(
+        t=smooth.t, mean=acc.mean.copy(), std=acc.std(), daf=daf,
+        smooth=smooth.displacement[0], smooth_daf=smooth.daf()[0], static=smooth.static,
+        output_labels=smooth.output_labels, inputs=inputs,
+    )
+
+
+def _save_checkpoint(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray,
+                     done: int) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez(tmp, inputs=np.array(json.dumps(inputs, sort_keys=True)), done=np.array(done),
+             count=np.array(acc.count), mean=acc.mean, m2=acc.m2, daf=daf)
+    os.replace(tmp, path)
+
+
+def _resume(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray) -> int:
+    with np.load(path, allow_pickle=False) as data:
+        saved = json.loads(str(data["inputs"]))
+        if saved != json.loads(json.dumps(inputs, sort_keys=True)):
+            raise ValueError(
+                f"checkpoint {path} was made with other inputs; remove it or choose another "
+                "path (it is never overwritten silently)")
+        acc.count = int(data["count"])
+        acc.mean[...] = data["mean"]
+        acc.m2[...] = data["m2"]
+        daf[...] = data["daf"]
+        return int(data["done"])

@@ -1,0 +1,112 @@
+"""Monte Carlo: determinism over chunking and executors, statistics, persistence."""
+
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+from bvi_nb import bridges, montecarlo, roughness
+from bvi_nb.simulate import crossing
+from bvi_nb.vehicles import Oscillator
+
+L = 20.0
+VEHICLE = Oscillator(mass=1e4, damping=4e4, stiffness=1e7)
+
+
+@pytest.fixture(scope="module")
+def beam():
+    return bridges.beam(L, 2.5e10, 1e4, 16, damping_ratio=0.02)
+
+
+def small_run(beam, **kwargs):
+    options = dict(n_samples=9, seed=5, speed=15.0, points=[(L / 2, 0.0), (0.2 * L, 0.0)],
+                   n_modes=6, progress=False, dx=0.1)
+    options.update(kwargs)
+    return montecarlo.run(beam, VEHICLE, roughness.honda("damaged"), **options)
+
+
+@pytest.fixture(scope="module")
+def reference(beam):
+    return small_run(beam)
+
+
+def test_identical_for_any_chunk_size(beam, reference):
+    for chunk in (1, 4):
+        other = small_run(beam, chunk_size=chunk)
+        np.testing.assert_array_equal(other.daf, reference.daf)
+        np.testing.assert_array_equal(other.mean, reference.mean)
+        np.testing.assert_array_equal(other.std, reference.std)
+
+
+def test_identical_with_a_process_pool(beam, reference):
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        other = small_run(beam, chunk_size=2, executor=pool)
+    np.testing.assert_array_equal(other.daf, reference.daf)
+    np.testing.assert_array_equal(other.mean, reference.mean)
+    np.testing.assert_array_equal(other.std, reference.std)
+
+
+def test_statistics_match_a_direct_batched_crossing(beam, reference):
+    profiles = roughness.sample(roughness.honda("damaged"), length=L, dx=0.1, n_samples=9,
+                                seed=5)
+    direct = crossing(beam, VEHICLE, speed=15.0, points=[(L / 2, 0.0), (0.2 * L, 0.0)],
+                      n_modes=6, profile=profiles, dt=reference.inputs["dt"])
+    np.testing.assert_array_equal(direct.daf(), reference.daf)
+    np.testing.assert_allclose(reference.mean, direct.displacement.mean(axis=0), rtol=1e-12,
+                               atol=1e-18)
+    np.testing.assert_allclose(reference.std, direct.displacement.std(axis=0, ddof=1),
+                               rtol=1e-9, atol=1e-18)
+    smooth = crossing(beam, VEHICLE, speed=15.0, points=[(L / 2, 0.0), (0.2 * L, 0.0)],
+                      n_modes=6, dt=reference.inputs["dt"])
+    np.testing.assert_array_equal(reference.smooth, smooth.displacement[0])
+    np.testing.assert_array_equal(reference.smooth_daf, smooth.daf()[0])
+
+
+def test_mean_history_tends_to_the_smooth_one(beam):
+    res = small_run(beam, n_samples=200, chunk_size=100)
+    se = res.std / np.sqrt(res.n_samples)
+    z = np.abs(res.mean - res.smooth)[1:] / se[1:]
+    assert np.mean(z < 3) > 0.95  # zero-mean roughness, linear system
+    assert np.all(res.std[-1] > 0)
+
+
+def test_save_and_load_round_trip(tmp_path, reference):
+    path = reference.save(tmp_path / "case.npz")
+    back = montecarlo.load(path)
+    for name in ("t", "mean", "std", "daf", "smooth", "smooth_daf", "static"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(reference, name))
+    assert back.output_labels == reference.output_labels
+    assert back.inputs == reference.inputs
+    with pytest.raises(FileExistsError):
+        reference.save(path)
+    reference.save(path, overwrite=True)
+
+
+def test_interrupted_run_resumes_to_the_same_numbers(beam, reference, tmp_path, monkeypatch):
+    ckpt = tmp_path / "ckpt.npz"
+    original = montecarlo._run_chunk
+    calls = {"n": 0}
+
+    def flaky(task):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt("simulated interruption")
+        return original(task)
+
+    monkeypatch.setattr(montecarlo, "_run_chunk", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        small_run(beam, chunk_size=2, checkpoint=ckpt)
+    monkeypatch.setattr(montecarlo, "_run_chunk", original)
+    resumed = small_run(beam, chunk_size=3, checkpoint=ckpt)
+    np.testing.assert_array_equal(resumed.daf, reference.daf)
+    np.testing.assert_array_equal(resumed.mean, reference.mean)
+    np.testing.assert_array_equal(resumed.std, reference.std)
+    with pytest.raises(ValueError, match="other inputs"):
+        small_run(beam, seed=6, checkpoint=ckpt)
+
+
+@pytest.mark.parametrize("kwargs", [dict(n_samples=0), dict(seed=-1), dict(chunk_size=0),
+                                    dict(speed=0.0)])
+def test_bad_input(beam, kwargs):
+    with pytest.raises(ValueError):
+        small_run(beam, **kwargs)
