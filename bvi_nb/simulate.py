@@ -272,22 +272,39 @@ def _default_dt(bridge, placements, speed, f_road, crossing_time) -> float:
     return float(min(candidates))
 
 
-class _LowRank:
-    """A matrix ``diag(d) + U V^T`` applied to / solved for row-batched vectors.
+def _dot_rows(x: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``x @ v`` row by row; unlike BLAS ``gemv`` its rounding does not depend on the batch."""
+    return np.einsum("ij,j->i", x, v)
 
-    Every operation is elementwise or a reduction along the last axis of a C-contiguous
-    array, so a row's result does not depend on the other rows in the batch.
+
+class _LowRank:
+    """A matrix ``diag(d) + sum_k u_k v_k^T`` applied to / solved for row-batched vectors.
+
+    ``u_k`` and ``v_k`` are dense vectors or an ``int`` standing for a unit vector. Every
+    operation is elementwise or a per-row reduction, so a row's result does not depend on
+    the other rows in the batch.
     """
 
-    def __init__(self, diag: np.ndarray, u: list[np.ndarray], v: list[np.ndarray]):
+    def __init__(self, diag: np.ndarray, u: list, v: list):
         self.diag = diag
         self.u = u
         self.v = v
 
+    @staticmethod
+    def _coef(x: np.ndarray, v) -> np.ndarray:
+        return x[:, v] if isinstance(v, int) else _dot_rows(x, v)
+
+    @staticmethod
+    def _add(out: np.ndarray, coef: np.ndarray, u) -> None:
+        if isinstance(u, int):
+            out[:, u] += coef
+        else:
+            out += coef[:, None] * u
+
     def apply(self, x: np.ndarray) -> np.ndarray:
         out = x * self.diag
         for u, v in zip(self.u, self.v, strict=True):
-            out += (x * v).sum(axis=1)[:, None] * u
+            self._add(out, self._coef(x, v), u)
         return out
 
     def solver(self):
@@ -296,22 +313,31 @@ class _LowRank:
         r = len(self.u)
         if r == 0:
             return lambda b: b * inv_d
-        du = [u * inv_d for u in self.u]
+        n = self.diag.size
+        dense_u = [np.eye(n)[u] if isinstance(u, int) else u for u in self.u]
+        du = [u * inv_d for u in dense_u]
+        du_terms = [(u, inv_d[u]) if isinstance(u, int) else (None, d)
+                    for u, d in zip(self.u, du, strict=True)]
         cap = np.eye(r)
         for a in range(r):
+            v = self.v[a]
             for b in range(r):
-                cap[a, b] += np.dot(self.v[a], du[b])
+                cap[a, b] += du[b][v] if isinstance(v, int) else np.dot(v, du[b])
         cap_inv = np.linalg.inv(cap)
 
         def solve(b: np.ndarray) -> np.ndarray:
             y = b * inv_d
-            w = [(y * v).sum(axis=1) for v in self.v]
-            out = y.copy()
+            w = [self._coef(y, v) for v in self.v]
+            out = y
             for a in range(r):
                 coef = cap_inv[a, 0] * w[0]
                 for c in range(1, r):
                     coef = coef + cap_inv[a, c] * w[c]
-                out -= coef[:, None] * du[a]
+                index, vec = du_terms[a]
+                if index is not None:
+                    out[:, index] -= vec * coef
+                else:
+                    out -= coef[:, None] * vec
             return out
 
         return solve
@@ -479,7 +505,6 @@ def crossing(
         out[:n_q] = row
         return out
 
-    unit = np.eye(n_z)
     diag_m = np.ones(n_z)
     diag_c = np.zeros(n_z)
     diag_k = np.zeros(n_z)
@@ -508,7 +533,7 @@ def crossing(
             if not (np.any(n) or np.any(nx)):  # off the deck (at a support N = 0, N_x != 0)
                 continue
             if isinstance(veh, Oscillator):
-                e = unit[osc_index[i]]
+                e = osc_index[i]  # unit vector of the oscillator dof
                 terms["m"][0].append(veh.mass * n)
                 terms["m"][1].append(e)
                 terms["c"][0].append(e)
@@ -571,10 +596,10 @@ def crossing(
     def record(step: int) -> None:
         q, qd, qdd = z[:, :n_q], zd[:, :n_q], zdd[:, :n_q]
         for o in range(len(labels)):
-            displacement[:, step, o] = (q * out_rows[o]).sum(axis=1)
+            displacement[:, step, o] = _dot_rows(q, out_rows[o])
             if kinematics:
-                velocity[:, step, o] = (qd * out_rows[o]).sum(axis=1)
-                acceleration[:, step, o] = (qdd * out_rows[o]).sum(axis=1)
+                velocity[:, step, o] = _dot_rows(qd, out_rows[o])
+                acceleration[:, step, o] = _dot_rows(qdd, out_rows[o])
         for i, place in enumerate(placements):
             veh = place.vehicle
             if isinstance(veh, Oscillator):
@@ -583,9 +608,9 @@ def crossing(
                 contact_force[:, step, i] = -veh.mass * (GRAVITY + zdd[:, osc_index[i]])
                 continue
             n, nx, nxx = contact[i, :, step]
-            veh_disp[:, step, i] = (q * n).sum(axis=1) + road[0, :, step, i]
-            acc = ((qdd * n).sum(axis=1) + 2 * speed * (qd * nx).sum(axis=1)
-                   + speed**2 * (q * nxx).sum(axis=1) + speed**2 * road[2, :, step, i])
+            veh_disp[:, step, i] = _dot_rows(q, n) + road[0, :, step, i]
+            acc = (_dot_rows(qdd, n) + 2 * speed * _dot_rows(qd, nx)
+                   + speed**2 * _dot_rows(q, nxx) + speed**2 * road[2, :, step, i])
             veh_acc[:, step, i] = acc
             if isinstance(veh, MovingMass):
                 contact_force[:, step, i] = -veh.mass * (GRAVITY + acc)
