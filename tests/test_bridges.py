@@ -1,0 +1,179 @@
+"""Slab-girder decks and the paper's bridge."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from bvi_nb import bridges, paper
+
+E, RHO = 30.0e9, 2400.0
+
+
+@pytest.fixture(scope="module")
+def paper_bridge():
+    return paper.bridge()
+
+
+def test_paper_first_frequency_and_damping(paper_bridge):
+    f = paper_bridge.frequencies(10)
+    assert f[0] == pytest.approx(paper.FIRST_FREQUENCY_HZ, rel=5e-3)
+    assert np.all(np.diff(f) >= 0)
+    assert np.allclose(paper_bridge.damping_ratios(2), paper.DAMPING_RATIOS)
+    assert paper_bridge.kind == "slab_girder"
+    assert (paper_bridge.n_x, paper_bridge.n_y) == (10, 6)
+    assert paper_bridge.length == pytest.approx(paper.SPAN)
+    assert paper_bridge.width == pytest.approx(9.6012)
+
+
+def test_calibration_reproduces_stored_span():
+    assert paper.calibrate_span() == pytest.approx(paper.SPAN, abs=5e-4)
+
+
+def test_paper_output_nodes_on_the_lane(paper_bridge):
+    length = paper_bridge.length
+    for k, fraction in zip(paper.OUTPUT_NODES, (0.1, 0.5, 0.8), strict=True):
+        x, y = paper_bridge.node_xy(k)
+        assert x == pytest.approx(fraction * length, abs=1e-9)
+        assert abs(y - paper.LANE_Y) < 1e-3
+        assert paper_bridge.node_at(x, y) == k
+        # w at the node is its own dof: the contact row picks exactly that dof
+        row = paper_bridge.contact_matrix([x], [y]).toarray().ravel()
+        assert row[paper_bridge.w_dof(k)] == pytest.approx(1.0)
+        assert np.sum(np.abs(row)) == pytest.approx(1.0)
+    paper_bridge.check_lane(paper.LANE_Y)
+    # the lane lies over the second girder
+    assert paper_bridge.y_nodes[paper_bridge.girder_lines[1]] == pytest.approx(3.2004)
+
+
+def test_paper_mesh_members(paper_bridge):
+    assert len(paper_bridge.girder_lines) * paper_bridge.n_x == 50
+    assert paper_bridge.girder_lines == (1, 2, 3, 4, 5)
+    assert paper_bridge.cross_beam_lines == (5,)
+    for k in (1, 7, 71, 77):  # end-line nodes are supported
+        with pytest.raises(ValueError, match="constrained"):
+            paper_bridge.w_dof(k)
+
+
+def test_paper_modes_mass_normalised_and_symmetry(paper_bridge):
+    phi = paper_bridge.modes(10)
+    assert np.allclose(phi.T @ paper_bridge.mass @ phi, np.eye(10), atol=1e-9)
+    # first mode: bending, symmetric across the width; second: torsion, antisymmetric
+    width = paper_bridge.width
+    y = np.linspace(0.0, width, 7)
+    x = np.full(7, paper_bridge.length / 2)
+    left = paper_bridge.contact_matrix(x, y) @ phi[:, :2]
+    mirror = paper_bridge.contact_matrix(x, width - y) @ phi[:, :2]
+    assert np.allclose(left[:, 0], mirror[:, 0], atol=1e-9 * np.abs(left).max())
+    assert np.allclose(left[:, 1], -mirror[:, 1], atol=1e-9 * np.abs(left).max())
+
+
+def test_composite_inertia_of_two_rectangles():
+    b, h, t = 0.4, 1.0, 0.2
+    profile = bridges.GirderProfile(b * h, b * h**3 / 12, 0.01, h, h / 2)
+    assert profile.composite_inertia(t, b) == pytest.approx(b * (h + t) ** 3 / 12)
+    section = profile.beam_section(t, b)
+    assert section.inertia == pytest.approx(b * (h + t) ** 3 / 12 - b * t**3 / 12)
+    assert section.area == profile.area
+
+
+def test_one_way_slab_matches_beam_formula():
+    # nu = 0: a slab supported on x = 0, L only bends like a beam of EI = D W
+    length, width, t = 12.0, 4.0, 0.3
+    deck = bridges.slab_girder(length, width, 12, 4, t, E, 0.0, RHO, damping_ratios=(0, 0))
+    ei = E * t**3 / 12 * width
+    m = RHO * t * width
+    exact = (np.pi / length) ** 2 * np.sqrt(ei / m) / (2 * np.pi)
+    assert deck.frequencies(1)[0] == pytest.approx(exact, rel=5e-3)
+
+
+def test_girders_on_every_line_add_bending_stiffness_and_mass():
+    length, width, t, n_y = 12.0, 4.0, 0.2, 4
+    section = bridges.BeamSection(area=0.3, inertia=0.02, torsion_constant=0.0)
+    deck = bridges.slab_girder(
+        length, width, 12, n_y, t, E, 0.0, RHO, girder_lines=range(1, n_y + 2),
+        girder_section=section, damping_ratios=(0, 0),
+    )  # fmt: skip
+    ei = E * (t**3 / 12 * width + (n_y + 1) * section.inertia)
+    m = RHO * (t * width + (n_y + 1) * section.area)
+    exact = (np.pi / length) ** 2 * np.sqrt(ei / m) / (2 * np.pi)
+    assert deck.frequencies(1)[0] == pytest.approx(exact, rel=1e-2)
+
+
+def test_sparse_eigen_path_agrees_with_dense(monkeypatch):
+    dense = paper.bridge()
+    monkeypatch.setattr(bridges, "DENSE_EIGEN_LIMIT", 10)
+    sparse = paper.bridge()
+    assert np.allclose(sparse.frequencies(6), dense.frequencies(6), rtol=1e-8)
+    phi = sparse.modes(6)
+    assert np.allclose(phi.T @ sparse.mass @ phi, np.eye(6), atol=1e-8)
+    assert np.allclose(np.abs(phi), np.abs(dense.modes(6)), atol=1e-6)
+
+
+def test_bridge_is_frozen(paper_bridge):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        paper_bridge.length = 3.0
+
+
+def _deck(**kwargs):
+    args = dict(
+        length=20.0, width=6.0, n_x=4, n_y=3, slab_thickness=0.2, youngs_modulus=E,
+        poisson_ratio=0.2, density=RHO, girder_lines=(2, 3), girder_section=paper.GIRDER,
+        cross_beam_lines=(3,), cross_beam_section=paper.DIAPHRAGM,
+    )  # fmt: skip
+    return bridges.slab_girder(**(args | kwargs))
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(length=0.0),
+        dict(width=-1.0),
+        dict(slab_thickness=0.0),
+        dict(youngs_modulus=0.0),
+        dict(density=-2.0),
+        dict(poisson_ratio=0.5),
+        dict(poisson_ratio=-1.2),
+        dict(n_x=0),
+        dict(girder_lines=(0,)),
+        dict(girder_lines=(5,)),
+        dict(girder_lines=(2, 2)),
+        dict(cross_beam_lines=(6,)),
+        dict(girder_section=None),
+        dict(cross_beam_section=None),
+        dict(damping_ratios=(-0.1, 0.02)),
+        dict(damping_modes=(1, 1)),
+    ],
+)
+def test_bad_slab_girder_input(kwargs):
+    with pytest.raises(ValueError):
+        _deck(**kwargs)
+
+
+def test_bad_sections_and_points():
+    with pytest.raises(ValueError):
+        bridges.BeamSection(area=0.0, inertia=1.0)
+    with pytest.raises(ValueError):
+        bridges.BeamSection(area=1.0, inertia=-1.0)
+    with pytest.raises(ValueError):
+        bridges.GirderProfile(0.3, 0.05, 0.01, depth=1.0, centroid_height=1.2)
+    deck = _deck()
+    with pytest.raises(ValueError, match="outside"):
+        deck.shape_rows([5.0], [6.5])
+    with pytest.raises(ValueError, match="outside"):
+        deck.contact_matrix([20.5], [1.0])
+    with pytest.raises(ValueError, match="off the deck"):
+        deck.check_lane(-0.2)
+    with pytest.raises(ValueError):
+        deck.node_xy(0)
+    with pytest.raises(ValueError):
+        deck.frequencies(0)
+
+
+def test_classify_mode(paper_bridge):
+    assert bridges.classify_mode(paper_bridge, 0) == "bending (n=1)"
+    assert bridges.classify_mode(paper_bridge, 1) == "torsion (n=1)"
+    beam = bridges.beam(20.0, 1e10, 1e4, 8)
+    assert [bridges.classify_mode(beam, i) for i in range(3)] == [
+        "bending (n=1)", "bending (n=2)", "bending (n=3)",
+    ]  # fmt: skip
