@@ -1,0 +1,387 @@
+"""Figures for the notebooks and the ``bvi-nb paper`` command.
+
+Every function takes plain numpy arrays or package objects, draws on a matplotlib
+``Axes`` (created when not given) and returns it, with labelled axes in SI units.
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+# --- roughness figures ---
+
+
+def _positive(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``x``, ``y`` with NaN where a log-log plot cannot show them (x <= 0 or y <= 0)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    keep = (x > 0) & (y > 0)
+    return np.where(keep, x, np.nan), np.where(keep, y, np.nan)
+
+
+#: An estimated spectrum: frequencies [cycle/m] and one-sided PSD values [m^3/cycle].
+_Spectrum = tuple[np.ndarray, np.ndarray]
+
+
+def plot_psd(
+    psds: dict,
+    ax: plt.Axes | None = None,
+    f: np.ndarray | None = None,
+    estimate: _Spectrum | dict[str, _Spectrum] | None = None,
+    **line_kw,
+) -> plt.Axes:
+    """Log-log plot of one-sided roughness PSDs ``G(f)`` (paper eq. 1).
+
+    Parameters
+    ----------
+    psds : dict of str to HondaPSD or ISO8608PSD
+        PSDs to draw as lines, labelled by their key; any callable ``G(f)`` [m^3/cycle] of
+        ``f`` [cycle/m] with ``f_min`` and ``f_max`` attributes works.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; a new figure is created when None.
+    f : ndarray, optional
+        Spatial frequencies [cycle/m] at which to evaluate the PSDs. Default: 400
+        log-spaced points from the lowest ``f_min`` to the highest ``f_max``. Points where
+        ``G(f) = 0`` (outside a PSD's band) are not drawn.
+    estimate : tuple (f, G) or dict of str to (f, G), optional
+        Estimated PSD(s), e.g. from :func:`scipy.signal.welch`, with ``f`` [cycle/m] and
+        one-sided ``G`` [m^3/cycle], drawn as markers. A tuple is labelled "estimate"; a
+        dict is labelled by its keys, and an estimate whose key is also a key of ``psds``
+        takes that line's colour. Points with ``f <= 0`` or ``G <= 0`` are not drawn.
+    **line_kw
+        Passed to :meth:`~matplotlib.axes.Axes.plot` for the PSD lines (e.g. ``ls="--"``).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    if f is None:
+        lo = min(float(p.f_min) for p in psds.values())
+        hi = max(float(p.f_max) for p in psds.values())
+        f = np.geomspace(lo, hi, 400)
+    f = np.asarray(f, dtype=float)
+    colours = {}
+    for label, psd in psds.items():
+        (line,) = ax.plot(*_positive(f, psd(f)), label=label, **line_kw)
+        colours[label] = line.get_color()
+    if estimate is not None:
+        if not isinstance(estimate, dict):
+            estimate = {"estimate": estimate}
+        for label, (f_est, g_est) in estimate.items():
+            kw = {"color": colours[label]} if label in colours else {}
+            name = f"{label} (estimate)" if label in colours else label
+            ax.plot(*_positive(f_est, g_est), "o", ms=3, mfc="none", mew=0.8, label=name, **kw)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("spatial frequency f [cycle/m]")
+    ax.set_ylabel("one-sided PSD G(f) [m$^3$/cycle]")
+    ax.grid(True, which="major", color="0.85", lw=0.6)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_profiles(
+    profiles, ax: plt.Axes | None = None, n: int = 3, label: str | None = None
+) -> plt.Axes:
+    """Elevation [mm] against position [m] for the first ``n`` profiles of a set.
+
+    Parameters
+    ----------
+    profiles : bvi_nb.roughness.Profiles
+        Profiles with ``x`` [m] and ``elevation`` [m], shape (n_samples, M).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; a new figure is created when None.
+    n : int
+        Number of profiles to draw (at most ``profiles.n_samples``).
+    label : str, optional
+        Legend prefix: lines are labelled ``"{label} #k"`` (``"sample #k"`` when None),
+        ``k`` counting from 0.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(9, 3.5))
+    prefix = "sample" if label is None else label
+    x = np.asarray(profiles.x, dtype=float)
+    elevation = np.atleast_2d(np.asarray(profiles.elevation, dtype=float))
+    for k in range(min(int(n), elevation.shape[0])):
+        ax.plot(x, 1e3 * elevation[k], lw=1.0, label=f"{prefix} #{k}")
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    ax.set_xlim(x[0], x[-1])
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("elevation r [mm]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+# --- bridge figures ---
+
+
+def plot_mesh(bridge, ax=None, lane_y: float | None = None, nodes=None):
+    """Draw a bridge mesh like the paper's Fig. 2.
+
+    Plate elements are thin lines, beam members (girders, cross-beams, or the beam
+    bridge itself) heavy lines, supported end lines are hatched, nodes are numbered
+    with the paper's 1-based numbering and the lane is a dashed line.
+
+    Parameters
+    ----------
+    bridge : bvi_nb.bridges.Bridge
+        The model.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on.
+    lane_y : float, optional
+        Transverse position of the vehicle path [m].
+    nodes : sequence of int, optional
+        Node numbers to label (and mark); all nodes when None.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(9, 4))
+    xs, ys = np.asarray(bridge.x_nodes), np.asarray(bridge.y_nodes)
+    length = float(xs[-1])
+    thin = dict(color="0.6", lw=0.7, zorder=1)
+    heavy = dict(color="k", lw=2.6, zorder=2)
+    if bridge.kind == "beam":
+        ax.plot([0.0, length], [0.0, 0.0], **heavy)
+    else:
+        for x in xs:
+            ax.plot([x, x], [ys[0], ys[-1]], **thin)
+        for y in ys:
+            ax.plot([xs[0], xs[-1]], [y, y], **thin)
+        for j in bridge.girder_lines:
+            ax.plot([xs[0], xs[-1]], [ys[j], ys[j]], **heavy)
+        for i in bridge.cross_beam_lines:
+            ax.plot([xs[i], xs[i]], [ys[0], ys[-1]], **heavy)
+    pad = 0.03 * length
+    for x in (xs[0], xs[-1]):  # supports
+        lo, hi = (ys[0], ys[-1]) if bridge.kind != "beam" else (-pad, pad)
+        ax.plot([x, x], [lo, hi], color="tab:blue", lw=4, alpha=0.4, solid_capstyle="butt")
+    numbers = range(1, bridge.n_nodes + 1) if nodes is None else nodes
+    for k in numbers:
+        x, y = bridge.node_xy(k)
+        if nodes is not None:
+            ax.plot(x, y, "o", color="tab:red", ms=6, zorder=3)
+        ax.annotate(
+            str(k), (x, y), xytext=(3, 3), textcoords="offset points",
+            fontsize=7 if nodes is None else 10, color="tab:red" if nodes is not None else "k",
+            zorder=4,
+        )  # fmt: skip
+    if lane_y is not None:
+        ax.plot([xs[0], xs[-1]], [lane_y, lane_y], "--", color="tab:orange", lw=1.5,
+                label=f"lane y = {lane_y:.3f} m", zorder=3)  # fmt: skip
+        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    top = ys[-1] if bridge.kind != "beam" else pad
+    ax.set_xlim(-pad, length + pad)
+    ax.set_ylim(ys[0] - 2 * pad if bridge.kind == "beam" else -pad, top + pad)
+    return ax
+
+
+def _mode_field(bridge, index: int, n_points: int = 41):
+    """Mode ``index`` (0-based) interpolated on a grid, scaled to max |w| = 1."""
+    phi = bridge.modes(index + 1)[:, index]
+    x = np.linspace(0.0, bridge.length, 2 * n_points - 1)
+    if bridge.kind == "beam":
+        w = bridge.contact_matrix(x) @ phi
+        return x, None, w / np.max(np.abs(w))
+    y = np.linspace(0.0, bridge.width, n_points)
+    gx, gy = np.meshgrid(x, y)
+    w = (bridge.contact_matrix(gx.ravel(), gy.ravel()) @ phi).reshape(gx.shape)
+    return gx, gy, w / np.max(np.abs(w))
+
+
+def plot_mode(bridge, index: int, ax=None, kind: str = "contour"):
+    """Draw mode shape ``index`` (0-based, the column of ``bridge.modes()``).
+
+    The vertical displacement ``w`` interpolated with the element shape functions is
+    scaled to a maximum magnitude of 1; the title gives the mode number (1-based) and
+    its natural frequency [Hz].
+
+    Parameters
+    ----------
+    bridge : bvi_nb.bridges.Bridge
+        The model.
+    index : int
+        0-based mode index.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (a 3-D axes for ``kind="surface"``).
+    kind : {"contour", "surface"}
+        Filled contours of ``w`` over the deck, or a 3-D deck surface (plates only).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if kind not in ("contour", "surface"):
+        raise ValueError(f"kind must be 'contour' or 'surface', got {kind!r}")
+    freq = bridge.frequencies(index + 1)[index]
+    title = f"mode {index + 1}: f = {freq:.2f} Hz"
+    x, y, w = _mode_field(bridge, index)
+    if bridge.kind == "beam":
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 2.5))
+        ax.plot(x, w, color="k")
+        ax.axhline(0.0, color="0.7", lw=0.8)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("w (normalised)")
+        ax.set_title(title)
+        return ax
+    if kind == "surface":
+        if ax is None:
+            fig = plt.figure(figsize=(7, 4))
+            ax = fig.add_subplot(projection="3d")
+        ax.plot_surface(x, y, w, cmap="coolwarm", vmin=-1, vmax=1, linewidth=0, antialiased=True)
+        ax.set_zlim(-1.05, 1.05)
+        ax.set_yticks([0.0, round(bridge.width, 1)])
+        ax.set_zticks([-1.0, 0.0, 1.0])
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("w")
+        ax.set_box_aspect((bridge.length, bridge.width, 0.35 * bridge.length))
+        ax.set_title(title)
+        return ax
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 3.5))
+    filled = ax.contourf(x, y, w, levels=np.linspace(-1, 1, 21), cmap="coolwarm")
+    ax.contour(x, y, w, levels=[0.0], colors="k", linewidths=0.8)
+    ax.figure.colorbar(filled, ax=ax, label="w (normalised)", shrink=0.8)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    ax.set_title(title)
+    return ax
+
+
+# --- response figures ---
+
+_PAVEMENT_STYLE = {"smooth": ":", "normal": "--", "damaged": "-"}
+_MM = 1e3  # m -> mm
+
+
+def _axes_grid(axes, n_rows: int, n_cols: int, width: float = 4.0, height: float = 2.8):
+    if axes is None:
+        fig, axes = plt.subplots(n_rows, n_cols, figsize=(width * n_cols, height * n_rows),
+                                 squeeze=False, constrained_layout=True)
+    return np.asarray(axes).reshape(n_rows, n_cols)
+
+
+def plot_crossing(result, ax=None, sample: int = 0, static: bool = True, label: str = ""):
+    """Bridge displacement histories [mm] of one crossing at every output.
+
+    Parameters
+    ----------
+    result : bvi_nb.simulate.Crossing
+    ax : matplotlib Axes, optional
+    sample : int
+        Which roughness sample to draw.
+    static : bool
+        Also draw the quasi-static curves (thin grey).
+    label : str
+        Prefix for the legend entries.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
+    for o, name in enumerate(result.output_labels):
+        line, = ax.plot(result.t, _MM * result.displacement[sample, :, o],
+                        label=f"{label}{name}".strip())
+        if static:
+            ax.plot(result.t, _MM * result.static[:, o], color=line.get_color(), lw=0.8,
+                    ls=":", alpha=0.8)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("displacement w [mm] (up +)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_statistics(results: dict, axes=None, title: str | None = None):
+    """Mean and standard deviation of the displacement [mm] per node, as the paper's Figs 3-4.
+
+    Parameters
+    ----------
+    results : dict
+        ``{pavement name: MonteCarloResult}`` for one vehicle (e.g. "normal", "damaged").
+        The smooth-surface history (dotted) is taken from the first result; pavements
+        named "normal" are dashed and "damaged" solid, as in the paper.
+    axes : array of Axes (2, n_outputs), optional
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    ndarray of Axes (2, n_outputs): means on top, SDs below.
+    """
+    first = next(iter(results.values()))
+    n_out = len(first.output_labels)
+    axes = _axes_grid(axes, 2, n_out)
+    for o, name in enumerate(first.output_labels):
+        top, bottom = axes[0, o], axes[1, o]
+        top.plot(first.t, _MM * first.smooth[:, o], ":", color="k", label="no roughness")
+        for pavement, res in results.items():
+            style = _PAVEMENT_STYLE.get(pavement, "-")
+            top.plot(res.t, _MM * res.mean[:, o], style, label=f"mean, {pavement}")
+            bottom.plot(res.t, _MM * res.std[:, o], style, label=f"SD, {pavement}")
+        top.set_title(name)
+        top.set_ylabel("mean w [mm]")
+        bottom.set_ylabel("SD of w [mm]")
+        bottom.set_xlabel("time t [s]")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize="small")
+    axes[1, 0].legend(fontsize="small")
+    if title:
+        axes[0, 0].figure.suptitle(title)
+    return axes
+
+
+def plot_daf_histograms(results: dict, fits: dict | None = None, axes=None,
+                        title: str | None = None, bins: int = 40):
+    """DAF histograms (density) with fitted PDFs per node, as the paper's Figs 5-6.
+
+    Parameters
+    ----------
+    results : dict
+        ``{pavement name: MonteCarloResult}`` for one vehicle.
+    fits : dict, optional
+        ``{(pavement name, output index): fitted distribution with .pdf}``, e.g. from
+        :func:`bvi_nb.fitting.fit_double_lognormal`; drawn as curves.
+    axes : array of Axes (1, n_outputs), optional
+    title : str, optional
+    bins : int
+        Histogram bins.
+    """
+    first = next(iter(results.values()))
+    n_out = len(first.output_labels)
+    axes = _axes_grid(axes, 1, n_out, height=3.2)
+    for o, name in enumerate(first.output_labels):
+        ax = axes[0, o]
+        lo = min(res.daf[:, o].min() for res in results.values())
+        hi = max(res.daf[:, o].max() for res in results.values())
+        edges = np.linspace(lo, hi, bins + 1)
+        grid = np.linspace(lo, hi, 400)
+        for pavement, res in results.items():
+            hist = ax.hist(res.daf[:, o], bins=edges, density=True, alpha=0.35,
+                           label=f"{pavement} (n={res.n_samples})")
+            color = hist[2][0].get_facecolor()[:3]
+            if fits is not None and (pavement, o) in fits:
+                ax.plot(grid, fits[(pavement, o)].pdf(grid), color=color,
+                        ls=_PAVEMENT_STYLE.get(pavement, "-"), lw=1.8,
+                        label=f"double log-normal, {pavement}")
+        ax.set_title(name)
+        ax.set_xlabel("DAF [-]")
+        ax.set_ylabel("probability density [-]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize="small")
+    if title:
+        axes[0, 0].figure.suptitle(title)
+    return axes
