@@ -1,0 +1,202 @@
+"""Command line: ``bvi-nb paper`` reproduces the seed paper's study to files and figures."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+
+OUTPUT_FILES = ("table1.csv", "summary.json")
+
+
+@contextmanager
+def _executor(kind: str, workers: int):
+    """Yield a concurrent.futures.Executor (or None) for ``--executor``."""
+    if kind == "none":
+        yield None
+    elif kind == "processes":
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            yield pool
+    elif kind == "dask-local":
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError as err:  # pragma: no cover - optional extra
+            raise SystemExit(
+                "--executor dask-local needs dask.distributed: "
+                "python -m pip install -e \".[parallel]\"") from err
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          host="127.0.0.1", dashboard_address=None) as cluster, \
+                Client(cluster) as client:
+            yield client.get_executor()
+    else:  # pragma: no cover - argparse restricts choices
+        raise SystemExit(f"unknown executor {kind!r}")
+
+
+def _paper(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import fitting, paper, plots, roughness, study
+
+    out = Path(args.out)
+    existing = [out / name for name in OUTPUT_FILES if (out / name).exists()]
+    if existing and not args.overwrite:
+        print(f"error: {existing[0]} exists from an earlier run; pass --overwrite to replace "
+              f"the results in {out}/ or choose another --out", file=sys.stderr)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    cases_dir = out / "cases"
+    cases_dir.mkdir(exist_ok=True)
+    workers = args.workers or os.cpu_count() or 1
+    started = time.perf_counter()
+    bridge = paper.bridge()
+    results = {}
+    with _executor(args.executor, workers) as executor:
+        chunk = args.chunk_size
+        if chunk is None and executor is not None:
+            chunk = max(1, -(-args.samples // (2 * workers)))
+        for pavement, vehicle in study.CASES:
+            name = f"{pavement}_vehicle_{vehicle}"
+            if not args.quiet:
+                print(f"case {name}: {args.samples} samples", flush=True)
+            checkpoint = cases_dir / f"{name}.checkpoint.npz"
+            res = study.run_case(pavement, vehicle, n_samples=args.samples, seed=args.seed,
+                                 n_modes=args.n_modes, chunk_size=chunk, executor=executor,
+                                 progress=not args.quiet, bridge=bridge,
+                                 checkpoint=checkpoint)
+            res.save(cases_dir / f"{name}.npz", overwrite=True)
+            checkpoint.unlink(missing_ok=True)
+            results[(pavement, vehicle)] = res
+
+    rows = study.table1(results)
+    study.write_table1_csv(rows, out / "table1.csv")
+    figures = []
+
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    plots.plot_psd({f"{p} ({roughness.honda(p).iso_class()})": paper.pavement(p)
+                    for p in paper.PAVEMENTS}, ax=ax)
+    ax.set_title("Roughness PSDs of the paper's pavements (our presets)")
+    figures.append(_save(fig, out / "fig_roughness_psd.png"))
+    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
+    plots.plot_mesh(bridge, ax=ax, lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES)
+    figures.append(_save(fig, out / "fig2_mesh.png"))
+    for number, vehicle in ((3, "I"), (4, "II")):
+        by_pavement = {p: results[(p, vehicle)] for p in paper.PAVEMENTS}
+        axes = plots.plot_statistics(by_pavement, title=f"Fig. {number}: Vehicle {vehicle}")
+        figures.append(_save(axes[0, 0].figure, out / f"fig{number}_vehicle_{vehicle}.png"))
+    fits_summary = {}
+    for number, vehicle in ((5, "I"), (6, "II")):
+        by_pavement = {p: results[(p, vehicle)] for p in paper.PAVEMENTS}
+        fits = {}
+        for p, res in by_pavement.items():
+            if res.n_samples < fitting.MIN_SAMPLES_MIXTURE:
+                continue  # too few samples for a mixture fit: histograms only
+            for o, label in enumerate(res.output_labels):
+                fit = fitting.fit_double_lognormal(res.daf[:, o])
+                fits[(p, o)] = fit
+                fits_summary[f"{p}/vehicle {vehicle}/{label}"] = {
+                    "weight": fit.weight.tolist(), "mu": fit.mu.tolist(),
+                    "sigma": fit.sigma.tolist(), "ks": fit.ks, "aic": fit.aic}
+        axes = plots.plot_daf_histograms(by_pavement, fits,
+                                         title=f"Fig. {number}: DAF, Vehicle {vehicle}")
+        figures.append(_save(axes[0, 0].figure,
+                             out / f"fig{number}_daf_vehicle_{vehicle}.png"))
+
+    import scipy
+
+    summary = {
+        "first_frequency_hz": float(bridge.frequencies(1)[0]),
+        "span_m": float(bridge.length),
+        "samples": args.samples,
+        "seed": args.seed,
+        "n_modes": "full FE" if args.n_modes is None else args.n_modes,
+        "executor": args.executor,
+        "workers": workers if args.executor != "none" else 1,
+        "seconds_elapsed": round(time.perf_counter() - started, 2),
+        "dt_s": {f"{p}/{v}": r.inputs["dt"] for (p, v), r in results.items()},
+        "table1": rows,
+        "double_lognormal_fits": fits_summary,
+        "figures": [f.name for f in figures],
+        "versions": {"bvi_nb": __version__, "python": platform.python_version(),
+                     "numpy": np.__version__, "scipy": scipy.__version__},
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if not args.quiet:
+        print(study.format_table1(rows))
+        print(f"wrote {out}/table1.csv, summary.json, {len(figures)} figures and "
+              f"cases/*.npz in {summary['seconds_elapsed']:.1f} s")
+    return 0
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``bvi-nb`` argument parser."""
+    parser = argparse.ArgumentParser(
+        prog="bvi-nb", description="Bridge-vehicle interaction random vibration (bvi_nb).")
+    parser.add_argument("--version", action="version", version=f"bvi_nb {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser(
+        "paper", help="reproduce the seed paper's study (Table 1, Figs 2-6) to files",
+        description="Run the Monte Carlo study of Song, Biondini & Bergman for Vehicles I "
+                    "and II on normal and damaged pavement and write table1.csv, "
+                    "summary.json, PNG figures and per-case .npz results.")
+    p.add_argument("--samples", type=int, default=1000,
+                   help="roughness samples per case (default: 1000, as the paper)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="root seed; sample k uses SeedSequence(seed) child k "
+                        "(default: bvi_nb.paper.SEED)")
+    p.add_argument("--out", default="results", help="output folder (default: results/)")
+    p.add_argument("--executor", choices=("processes", "dask-local", "none"),
+                   default="processes",
+                   help="where chunks run: a local process pool (default), a dask "
+                        "LocalCluster (needs the 'parallel' extra) or this process; the "
+                        "numbers are identical for all three")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: number of CPUs)")
+    p.add_argument("--chunk-size", type=int, default=None,
+                   help="samples per batched time march (default: spread over workers)")
+    p.add_argument("--n-modes", type=int, default=None,
+                   help="bridge modes retained (default: all, the full FE model)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace results of an earlier run in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bars or table")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``bvi-nb`` command."""
+    args = build_parser().parse_args(argv)
+    if args.command == "paper":
+        from . import paper
+
+        if args.seed is None:
+            args.seed = paper.SEED
+        if args.samples < 1:
+            print("error: --samples must be >= 1", file=sys.stderr)
+            return 2
+        return _paper(args)
+    return 2  # pragma: no cover
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,73 @@
+"""The paper study helpers and the ``bvi-nb paper`` command on a tiny configuration."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from bvi_nb import cli, paper, study
+from bvi_nb.montecarlo import load
+
+
+def test_paper_constants_are_the_papers():
+    assert paper.VEHICLE_I.natural_frequency == pytest.approx(100.0)  # "100 rad/s"
+    assert paper.VEHICLE_II.mass == 1.0e4
+    assert paper.VEHICLE_II.damping == 3.768e4
+    assert paper.VEHICLE_II.stiffness == 3.944e5
+    assert paper.TABLE1[("damaged", "I")] == (6.93, 2.42, 5.72)
+    assert paper.pavement("normal").iso_class() == "C"
+    with pytest.raises(ValueError):
+        paper.pavement("ordinary")
+
+
+def test_table1_rows_summarise_the_results():
+    results = study.run_study(n_samples=3, seed=1, cases=(("normal", "II"),), n_modes=10,
+                              progress=False)
+    rows = study.table1(results)
+    assert [r["node"] for r in rows] == list(paper.OUTPUT_NODES)
+    res = results[("normal", "II")]
+    for o, row in enumerate(rows):
+        assert row["daf_mean"] == pytest.approx(res.daf[:, o].mean())
+        assert row["daf_std"] == pytest.approx(res.daf[:, o].std(ddof=1))
+        assert row["paper_daf_mean"] == paper.TABLE1[("normal", "II")][o]
+    text = study.format_table1(rows)
+    assert "paper" in text and len(text.splitlines()) == 4
+
+
+def test_cli_writes_the_files_and_refuses_to_overwrite(tmp_path, capsys):
+    out = tmp_path / "results"
+    argv = ["paper", "--samples", "3", "--out", str(out), "--executor", "none",
+            "--n-modes", "10", "--quiet"]
+    assert cli.main(argv) == 0
+    with (out / "table1.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == list(study.TABLE1_COLUMNS)
+    assert len(rows) == 12
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["first_frequency_hz"] == pytest.approx(3.45, rel=5e-3)
+    assert summary["samples"] == 3
+    assert "numpy" in summary["versions"]
+    for name in ("fig3_vehicle_I.png", "fig4_vehicle_II.png", "fig5_daf_vehicle_I.png",
+                 "fig6_daf_vehicle_II.png"):
+        assert (out / name).stat().st_size > 10_000
+    case = load(out / "cases" / "damaged_vehicle_I.npz")
+    row = next(r for r in rows if r["pavement"] == "damaged" and r["vehicle"] == "I"
+               and r["node"] == "38")
+    assert float(row["daf_mean"]) == pytest.approx(case.daf[:, 1].mean(), abs=1e-4)
+    assert not list((out / "cases").glob("*.checkpoint.npz"))
+    # a second run must not silently replace the first
+    assert cli.main(argv) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert cli.main(argv + ["--overwrite"]) == 0
+    again = load(out / "cases" / "damaged_vehicle_I.npz")
+    np.testing.assert_array_equal(again.daf, case.daf)
+
+
+def test_cli_help_documents_every_option(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["paper", "--help"])
+    text = capsys.readouterr().out
+    for option in ("--samples", "--seed", "--out", "--executor", "--workers", "--chunk-size",
+                   "--n-modes", "--overwrite", "--quiet"):
+        assert option in text
