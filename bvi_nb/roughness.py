@@ -26,9 +26,12 @@ and the period ``2 N dx`` must be at least the requested length (otherwise the p
 repeats itself along the bridge).
 
 ``method="sum"`` evaluates the cosine series directly (vectorised over samples as two
-matrix products); ``method="fft"`` evaluates the same series with one real inverse FFT of
-length ``2N`` per sample (Shinozuka & Deodatis 1991); both use the same phases, so they
-agree to rounding. Slopes come from the analytic derivative of the series, not from
+matrix products, cost ~ non-zero terms x points); ``method="fft"`` evaluates the same
+series with one real inverse FFT of length ``2N`` per sample and quantity (Shinozuka &
+Deodatis 1991, cost ~ N log N whatever the length). Both use the same phases, so they agree
+to rounding. The FFT wins for profiles about as long as the period; for a bridge-length
+profile with the long default period (see :func:`default_n_terms`) the BLAS-backed sum can
+be faster -- notebook 01 measures both. Slopes come from the analytic derivative of the series, not from
 finite differences.
 
 Seeds
@@ -126,8 +129,8 @@ class _PowerLawPSD:
     def __call__(self, f: np.ndarray | float) -> np.ndarray:
         """One-sided PSD ``G(f)`` [m^3/cycle] at spatial frequency ``f`` [cycle/m] (eq. 1).
 
-        Zero outside ``f_min < f < f_max`` (the cut-offs themselves included as zero only
-        when exactly on them is irrelevant for integrals; we keep ``f_min <= f <= f_max``).
+        Zero outside the band. Eq. (1) writes the band with strict inequalities; we include
+        the cut-offs themselves (``f_min <= f <= f_max``), which changes no integral.
         """
         f = np.asarray(f, dtype=float)
         coef, exponent = self._coefficient_exponent()
@@ -498,7 +501,7 @@ def sample(
         Number of series terms ``N``; the frequency step is ``df = 1/(2 N dx)`` and the
         period ``2 N dx`` [m]. Default: :func:`default_n_terms`.
     method : {"fft", "sum"}
-        FFT evaluation (fast) or the direct cosine sum of eq. (3); same numbers.
+        FFT evaluation or the direct cosine sum of eq. (3); same numbers.
     start : int
         Index of the first sample (to regenerate a chunk ``start .. start+n_samples-1``).
 
@@ -578,15 +581,16 @@ def _series_fft(amp: np.ndarray, phases: np.ndarray, f: np.ndarray, n_points: in
     n_terms = amp.size
     n_fft = 2 * n_terms
     scale = n_fft / 2.0
-    k = 2.0 * np.pi * f
+    keep = np.flatnonzero(amp > 0)  # only terms inside the PSD band carry energy
+    amp_keep, k = amp[keep], 2.0 * np.pi * f[keep]
     n_samples = phases.shape[0]
     elevation = np.empty((n_samples, n_points))
     slope = np.empty((n_samples, n_points))
     for s0 in range(0, n_samples, block):
-        c = amp * np.exp(1j * phases[s0:s0 + block])
+        c = amp_keep * np.exp(1j * phases[s0:s0 + block, keep])
         coeffs = np.zeros((c.shape[0], n_terms + 1), dtype=complex)
-        coeffs[:, :n_terms] = c
+        coeffs[:, keep] = c
         elevation[s0:s0 + block] = scale * scipy.fft.irfft(coeffs, n=n_fft)[:, :n_points]
-        coeffs[:, :n_terms] = 1j * k * c
+        coeffs[:, keep] = 1j * k * c
         slope[s0:s0 + block] = scale * scipy.fft.irfft(coeffs, n=n_fft)[:, :n_points]
     return elevation, slope
