@@ -31,8 +31,8 @@ series with one real inverse FFT of length ``2N`` per sample and quantity (Shino
 Deodatis 1991, cost ~ N log N whatever the length). Both use the same phases, so they agree
 to rounding. The FFT wins for profiles about as long as the period; for a bridge-length
 profile with the long default period (see :func:`default_n_terms`) the BLAS-backed sum can
-be faster -- notebook 01 measures both. Slopes come from the analytic derivative of the series, not from
-finite differences.
+be faster -- notebook 01 measures both. Slopes come from the analytic derivative of the
+series, not from finite differences.
 
 Seeds
 -----

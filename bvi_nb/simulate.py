@@ -272,6 +272,12 @@ def _default_dt(bridge, placements, speed, f_road, crossing_time) -> float:
     return float(min(candidates))
 
 
+def _unit(n: int, index: int) -> np.ndarray:
+    out = np.zeros(n)
+    out[index] = 1.0
+    return out
+
+
 def _dot_rows(x: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``x @ v`` row by row; unlike BLAS ``gemv`` its rounding does not depend on the batch."""
     return np.einsum("ij,j->i", x, v)
@@ -314,7 +320,7 @@ class _LowRank:
         if r == 0:
             return lambda b: b * inv_d
         n = self.diag.size
-        dense_u = [np.eye(n)[u] if isinstance(u, int) else u for u in self.u]
+        dense_u = [_unit(n, u) if isinstance(u, int) else u for u in self.u]
         du = [u * inv_d for u in dense_u]
         du_terms = [(u, inv_d[u]) if isinstance(u, int) else (None, d)
                     for u, d in zip(self.u, du, strict=True)]
@@ -560,6 +566,17 @@ def crossing(
                 load -= veh.weight * n
         return terms, load
 
+    def _add_sample_load(rhs: np.ndarray, step: int) -> None:
+        """Add the roughness part of the load to ``rhs`` (n_samples, n_z) in place."""
+        for i, place in enumerate(placements):
+            veh = place.vehicle
+            if isinstance(veh, Oscillator):
+                rhs[:, osc_index[i]] += (veh.damping * speed * road[1, :, step, i]
+                                         + veh.stiffness * road[0, :, step, i])
+            elif isinstance(veh, MovingMass) and np.any(contact[i, 0, step]):
+                rhs -= (veh.mass * speed**2 * road[2, :, step, i])[:, None] * embed(
+                    contact[i, 0, step])
+
     def sample_load(step: int) -> np.ndarray:
         """Roughness part of the load, (n_samples, n_z)."""
         f = np.zeros((n_samples, n_z))
@@ -618,18 +635,38 @@ def crossing(
                 contact_force[:, step, i] = -veh.weight
 
     record(0)
+    # Newmark right-hand side M (a0 z + a2 z' + a3 z'') + C (a1 z + a4 z' + a5 z''): the
+    # diagonal parts fused into three products, the low-rank parts applied term by term
+    weight_z, weight_zd = a0 * diag_m + a1 * diag_c, a2 * diag_m + a4 * diag_c
+    weight_zdd = a3 * diag_m + a5 * diag_c
+    diag_eff = a0 * diag_m + a1 * diag_c + diag_k
+    buffer = np.empty_like(z)
     for step in range(1, nt):
         terms, load = operators(step)
-        mass_op = _LowRank(diag_m, *terms["m"])
-        damp_op = _LowRank(diag_c, *terms["c"])
-        stiff_op = _LowRank(diag_k, *terms["k"])
-        effective = _LowRank(a0 * diag_m + a1 * diag_c + diag_k, *terms["eff"])
-        rhs = (load + sample_load(step)
-               + mass_op.apply(a0 * z + a2 * zd + a3 * zdd)
-               + damp_op.apply(a1 * z + a4 * zd + a5 * zdd))
-        z_new = effective.solver()(rhs)
-        zdd_new = a0 * (z_new - z) - a2 * zd - a3 * zdd
-        zd = zd + a6 * zdd + a7 * zdd_new
+        rhs = z * weight_z
+        np.multiply(zd, weight_zd, out=buffer)
+        rhs += buffer
+        np.multiply(zdd, weight_zdd, out=buffer)
+        rhs += buffer
+        rhs += load
+        for (us, vs), (c0, c1, c2) in ((terms["m"], (a0, a2, a3)), (terms["c"], (a1, a4, a5))):
+            for u, v in zip(us, vs, strict=True):
+                coef = (c0 * _LowRank._coef(z, v) + c1 * _LowRank._coef(zd, v)
+                        + c2 * _LowRank._coef(zdd, v))
+                _LowRank._add(rhs, coef, u)
+        _add_sample_load(rhs, step)
+        z_new = _LowRank(diag_eff, *terms["eff"]).solver()(rhs)
+        # z'' = a0 (z_new - z) - a2 z' - a3 z'';  z' += a6 z''_old + a7 z''_new
+        zdd_new = np.subtract(z_new, z)
+        zdd_new *= a0
+        np.multiply(zd, a2, out=buffer)
+        zdd_new -= buffer
+        np.multiply(zdd, a3, out=buffer)
+        zdd_new -= buffer
+        np.multiply(zdd, a6, out=buffer)
+        zd += buffer
+        np.multiply(zdd_new, a7, out=buffer)
+        zd += buffer
         z, zdd = z_new, zdd_new
         record(step)
 
