@@ -74,6 +74,26 @@ class ScalableResponses:
         peak = np.max(np.abs(self.smooth[None] + scale * self.delta), axis=1)
         return peak / np.max(np.abs(self.static), axis=0)
 
+    def result(self, a: float):
+        """A :class:`~bvi_nb.montecarlo.MonteCarloResult` at coefficient ``a``.
+
+        Mean and SD by the same sample-ordered Welford update as
+        :func:`bvi_nb.montecarlo.run`; the histories are ``smooth + s * delta``.
+        """
+        from .montecarlo import MonteCarloResult, _Welford, describe
+
+        scale = np.sqrt(a / self.reference.a)
+        acc = _Welford(self.smooth.shape)
+        for k in range(self.n_samples):
+            acc.add((self.smooth + scale * self.delta[k])[None])
+        smooth_daf = np.max(np.abs(self.smooth), axis=0) / np.max(np.abs(self.static), axis=0)
+        return MonteCarloResult(
+            t=self.t, mean=acc.mean.copy(), std=acc.std(), daf=self.daf(a),
+            smooth=self.smooth, smooth_daf=smooth_daf, static=self.static,
+            output_labels=self.output_labels,
+            inputs={"psd": describe(self.psd(a)), "n_samples": self.n_samples,
+                    "dt": self.dt, "rescaled_from": describe(self.reference)})
+
     def psd(self, a: float) -> HondaPSD:
         """The reference PSD with coefficient ``a`` (same exponent and cut-offs)."""
         ref = self.reference

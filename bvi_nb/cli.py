@@ -49,7 +49,7 @@ def _paper(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from . import fitting, paper, plots, roughness, study
+    from . import fitting, paper, plots, study
 
     out = Path(args.out)
     existing = [out / name for name in OUTPUT_FILES if (out / name).exists()]
@@ -61,6 +61,13 @@ def _paper(args: argparse.Namespace) -> int:
     cases_dir = out / "cases"
     cases_dir.mkdir(exist_ok=True)
     workers = args.workers or os.cpu_count() or 1
+    presets = {"normal": args.normal, "damaged": args.damaged}
+    for name, preset in presets.items():
+        try:
+            paper.pavement(name, preset)
+        except ValueError as err:
+            print(f"error: --{name} {preset!r}: {err}", file=sys.stderr)
+            return 2
     started = time.perf_counter()
     bridge = paper.bridge()
     results = {}
@@ -76,7 +83,7 @@ def _paper(args: argparse.Namespace) -> int:
             res = study.run_case(pavement, vehicle, n_samples=args.samples, seed=args.seed,
                                  n_modes=args.n_modes, chunk_size=chunk, executor=executor,
                                  progress=not args.quiet, bridge=bridge,
-                                 checkpoint=checkpoint)
+                                 checkpoint=checkpoint, preset=presets[pavement])
             res.save(cases_dir / f"{name}.npz", overwrite=True)
             checkpoint.unlink(missing_ok=True)
             results[(pavement, vehicle)] = res
@@ -86,9 +93,9 @@ def _paper(args: argparse.Namespace) -> int:
     figures = []
 
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    plots.plot_psd({f"{p} ({roughness.honda(p).iso_class()})": paper.pavement(p)
-                    for p in paper.PAVEMENTS}, ax=ax)
-    ax.set_title("Roughness PSDs of the paper's pavements (our presets)")
+    plots.plot_psd({f"{p} ({presets[p]}, ISO {paper.pavement(p, presets[p]).iso_class()})":
+                    paper.pavement(p, presets[p]) for p in paper.PAVEMENTS}, ax=ax)
+    ax.set_title("Roughness PSDs of the paper's pavements")
     figures.append(_save(fig, out / "fig_roughness_psd.png"))
     fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
     plots.plot_mesh(bridge, ax=ax, lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES)
@@ -122,6 +129,8 @@ def _paper(args: argparse.Namespace) -> int:
         "span_m": float(bridge.length),
         "samples": args.samples,
         "seed": args.seed,
+        "pavements": {p: {"preset": presets[p], **_psd_json(paper.pavement(p, presets[p]))}
+                      for p in paper.PAVEMENTS},
         "n_modes": "full FE" if args.n_modes is None else args.n_modes,
         "executor": args.executor,
         "workers": workers if args.executor != "none" else 1,
@@ -139,6 +148,12 @@ def _paper(args: argparse.Namespace) -> int:
         print(f"wrote {out}/table1.csv, summary.json, {len(figures)} figures and "
               f"cases/*.npz in {summary['seconds_elapsed']:.1f} s")
     return 0
+
+
+def _psd_json(psd) -> dict:
+    from .montecarlo import describe
+
+    return describe(psd)
 
 
 def _save(fig, path: Path) -> Path:
@@ -177,6 +192,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="samples per batched time march (default: spread over workers)")
     p.add_argument("--n-modes", type=int, default=None,
                    help="bridge modes retained (default: all, the full FE model)")
+    for name, honda_name in (("normal", "ordinary"), ("damaged", "damaged")):
+        p.add_argument(f"--{name}", default="calibrated", metavar="PRESET",
+                       help=f"roughness of the paper's {name} pavement: 'calibrated' (default, "
+                            "fitted to the paper's Table 1), 'honda' (uncalibrated Honda "
+                            f"'{honda_name}'), a Honda condition ('very good', 'good', "
+                            "'ordinary', 'damaged') or an ISO 8608 class A-H")
     p.add_argument("--overwrite", action="store_true",
                    help="replace results of an earlier run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bars or table")

@@ -33,10 +33,21 @@ the paper's output nodes 10, 38 and 59 lie on the vehicle path ``y = 3.2004 m`` 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
 import scipy.optimize
 
 from .bridges import BeamSection, Bridge, GirderProfile, slab_girder
-from .roughness import HondaPSD, honda
+from .calibration import fit_roughness_level, reference_responses
+from .roughness import (
+    HONDA_CONDITIONS,
+    ISO8608_CLASSES,
+    ISO8608PSD,
+    HondaPSD,
+    honda,
+    iso8608,
+)
 from .vehicles import Oscillator
 
 #: fundamental frequency of the paper's bridge [Hz]
@@ -126,6 +137,9 @@ def bridge(length: float | None = None) -> Bridge:
     )
 
 
+_paper_bridge = bridge  # for functions whose ``bridge`` argument shadows the name
+
+
 def calibrate_span(target_hz: float = FIRST_FREQUENCY_HZ) -> float:
     """Span [m] at which the bridge's first natural frequency is ``target_hz`` [Hz].
 
@@ -154,16 +168,135 @@ SPEED = 10.0
 
 # --------------------------------------------------------------------------- pavements
 
-#: The paper's two pavements, as Honda conditions (our assumption, see
-#: :func:`bvi_nb.roughness.honda`): "normal" = "ordinary" (ISO C), "damaged" (ISO D).
+#: The paper's two pavements.
 PAVEMENTS = ("normal", "damaged")
+#: Exponent and cut-offs [cycle/m] of the calibrated pavements (fixed; only ``a`` is fitted).
+CALIBRATION_B, CALIBRATION_F_MIN, CALIBRATION_F_MAX = 1.94, 0.05, 3.3
+#: Calibrated roughness coefficients ``a`` of ``G = a f^-b`` [m^3/cycle at 1 cycle/m]:
+#: 1-D least squares of our Table 1 to the paper's six entries of each pavement on the
+#: ``log(DAF - 1)`` scale (:func:`calibrate_pavements`: 1000 samples, seed :data:`SEED`,
+#: full FE model, default dt), rounded to 4 significant digits. Rerun with
+#: ``calibrate_pavements()``; ``notebooks/08_reproduction.ipynb`` shows the fit.
+CALIBRATED_A = {"normal": 2.143e-6, "damaged": 6.104e-6}
 
 
-def pavement(name: str) -> HondaPSD:
-    """Roughness PSD of the paper's ``"normal"`` or ``"damaged"`` pavement [m^3/cycle]."""
+def pavement(name: str, preset: str | None = None) -> HondaPSD | ISO8608PSD:
+    """Roughness PSD of the paper's ``"normal"`` or ``"damaged"`` pavement [m^3/cycle].
+
+    Parameters
+    ----------
+    name : {"normal", "damaged"}
+    preset : str, optional
+        ``None`` or ``"calibrated"`` (default): the calibrated level
+        :data:`CALIBRATED_A` with ``b = 1.94`` and cut-offs 0.05-3.3 cycle/m.
+        ``"honda"``: the uncalibrated mapping of :func:`bvi_nb.roughness.honda` ("normal" =
+        "ordinary" = ISO C, "damaged" = ISO D). Any Honda condition ("very good", "good",
+        "ordinary", "damaged") or ISO 8608 class letter ("A".."H") selects that preset.
+    """
     if name not in PAVEMENTS:
         raise ValueError(f"unknown paper pavement {name!r}; choose one of {PAVEMENTS}")
-    return honda(name)
+    if preset is None or preset == "calibrated":
+        return HondaPSD(a=CALIBRATED_A[name], b=CALIBRATION_B, f_min=CALIBRATION_F_MIN,
+                        f_max=CALIBRATION_F_MAX)
+    if preset == "honda":
+        return honda(name)
+    if preset.strip().upper() in ISO8608_CLASSES:
+        return iso8608(preset)
+    return honda(preset)
+
+
+def calibrate_pavements(
+    *,
+    n_samples: int = 1000,
+    seed: int | None = None,
+    n_modes: int | None = None,
+    dt: float | None = None,
+    executor=None,
+    bridge: Bridge | None = None,
+) -> Calibration:
+    """Rerun the calibration of :data:`CALIBRATED_A` (seeded, deterministic).
+
+    One Monte Carlo run per vehicle at a reference level (the "ordinary" Honda preset)
+    keeps every response history; the DAF at any other ``a`` follows exactly by rescaling
+    (:mod:`bvi_nb.calibration`), so each pavement's ``a`` is a cheap 1-D least-squares fit
+    of our mean DAFs to the paper's Table 1 entries of that pavement (both vehicles,
+    nodes 10/38/59) on the ``log(DAF - 1)`` scale, which weights the small Vehicle II
+    excesses like the large Vehicle I ones.
+
+    Parameters
+    ----------
+    n_samples, seed, n_modes, dt, executor
+        As for :func:`bvi_nb.montecarlo.run` (seed default :data:`SEED`).
+    bridge : Bridge, optional
+        Default :func:`bridge`.
+    """
+    bridge = _paper_bridge() if bridge is None else bridge
+    seed = SEED if seed is None else seed
+    reference = HondaPSD(a=honda("ordinary").a, b=CALIBRATION_B, f_min=CALIBRATION_F_MIN,
+                         f_max=CALIBRATION_F_MAX)
+    responses = {
+        name: reference_responses(bridge, vehicle, reference, n_samples=n_samples, seed=seed,
+                                  speed=SPEED, lane_y=LANE_Y, nodes=OUTPUT_NODES, dt=dt,
+                                  n_modes=n_modes, executor=executor)
+        for name, vehicle in VEHICLES.items()}
+    fitted, residuals = {}, {}
+    for name in PAVEMENTS:
+        a, res = fit_roughness_level([responses[v] for v in VEHICLES],
+                                     [TABLE1[(name, v)] for v in VEHICLES])
+        fitted[name], residuals[name] = a, res
+    return Calibration(a=fitted, residuals=residuals, responses=responses,
+                       n_samples=n_samples, seed=seed)
+
+
+@dataclass(frozen=True, eq=False)
+class Calibration:
+    """Result of :func:`calibrate_pavements`.
+
+    Attributes
+    ----------
+    a : dict
+        Fitted ``a`` per pavement [m^3/cycle at 1 cycle/m].
+    residuals : dict
+        Per pavement, ``log(ours - 1) - log(paper - 1)`` as (vehicle, node) arrays.
+    responses : dict
+        :class:`~bvi_nb.calibration.ScalableResponses` per vehicle ("I", "II").
+    """
+
+    a: dict
+    residuals: dict
+    responses: dict
+    n_samples: int
+    seed: int
+
+    def psd(self, pavement_name: str) -> HondaPSD:
+        """The calibrated PSD of a pavement."""
+        return HondaPSD(a=self.a[pavement_name], b=CALIBRATION_B, f_min=CALIBRATION_F_MIN,
+                        f_max=CALIBRATION_F_MAX)
+
+    def daf(self, pavement_name: str, vehicle: str) -> np.ndarray:
+        """DAF samples (n_samples, 3) of a case at the fitted level."""
+        return self.responses[vehicle].daf(self.a[pavement_name])
+
+    def result(self, pavement_name: str, vehicle: str):
+        """The case as a :class:`~bvi_nb.montecarlo.MonteCarloResult` (for tables, plots)."""
+        return self.responses[vehicle].result(self.a[pavement_name])
+
+    def results(self) -> dict:
+        """All four cases, keyed (pavement, vehicle) like :func:`bvi_nb.study.run_study`."""
+        return {(p, v): self.result(p, v) for p in PAVEMENTS for v in VEHICLES}
+
+    def summary(self) -> list[dict]:
+        """Per pavement: fitted ``a``, ``Gd(0.1 cycle/m)``, ISO class, nearest Honda condition."""
+        rows = []
+        for name, a in self.a.items():
+            psd = self.psd(name)
+            gd0 = psd.gd0()
+            nearest = min(HONDA_CONDITIONS, key=lambda c: abs(
+                np.log(gd0 / ISO8608_CLASSES[HONDA_CONDITIONS[c]])))
+            rows.append({"pavement": name, "a": a, "gd0": gd0, "iso_class": psd.iso_class(),
+                         "honda_condition": nearest,
+                         "worst_residual": float(np.max(np.abs(self.residuals[name])))})
+        return rows
 
 
 # --------------------------------------------------------------------------- Table 1

@@ -1,7 +1,8 @@
 """The seed paper's Monte Carlo study (Figs 3-6, Table 1) as a few functions.
 
 Four cases -- the paper's Vehicles I and II (:data:`bvi_nb.paper.VEHICLES`) on its
-"normal" and "damaged" pavements (:func:`bvi_nb.paper.pavement`) -- crossing the paper
+"normal" and "damaged" pavements (:func:`bvi_nb.paper.pavement`: calibrated to the paper's
+Table 1 by default, or a named Honda/ISO preset) -- crossing the paper
 bridge (:func:`bvi_nb.paper.bridge`) at 10 m/s on the lane ``y = 3.201 m``, outputs at the
 paper's nodes 10, 38 and 59. All four cases use the same root seed: the two pavements then
 share their random phases (common random numbers), which sharpens the normal-versus-damaged
@@ -26,7 +27,8 @@ __all__ = ["CASES", "run_case", "run_study", "table1", "format_table1", "write_t
 CASES: tuple[tuple[str, str], ...] = tuple(
     (pavement, vehicle) for pavement in paper.PAVEMENTS for vehicle in paper.VEHICLES)
 #: Columns of ``table1.csv``.
-TABLE1_COLUMNS = ("pavement", "vehicle", "node", "daf_mean", "daf_std", "paper_daf_mean")
+TABLE1_COLUMNS = ("pavement", "vehicle", "node", "daf_mean", "daf_std", "paper_daf_mean",
+                  "rel_diff")
 
 
 def run_case(
@@ -43,6 +45,7 @@ def run_case(
     bridge=None,
     psd=None,
     checkpoint: str | os.PathLike | None = None,
+    preset: str | None = None,
 ) -> montecarlo.MonteCarloResult:
     """One case of the study.
 
@@ -55,14 +58,17 @@ def run_case(
     bridge : Bridge, optional
         Default :func:`bvi_nb.paper.bridge`.
     psd : optional
-        Roughness PSD [m^3/cycle] replacing the pavement preset (for sensitivity studies).
+        Roughness PSD [m^3/cycle] replacing the pavement (for sensitivity studies); default
+        ``paper.pavement(pavement, preset)``.
+    preset : str, optional
+        Pavement preset for :func:`bvi_nb.paper.pavement` (default: calibrated).
     """
     if vehicle not in paper.VEHICLES:
         raise ValueError(f"unknown vehicle {vehicle!r}; choose one of {list(paper.VEHICLES)}")
     return montecarlo.run(
         paper.bridge() if bridge is None else bridge,
         paper.VEHICLES[vehicle],
-        paper.pavement(pavement) if psd is None else psd,
+        paper.pavement(pavement, preset) if psd is None else psd,
         n_samples=n_samples, seed=seed, speed=paper.SPEED, lane_y=paper.LANE_Y,
         nodes=paper.OUTPUT_NODES, dt=dt, n_modes=n_modes, chunk_size=chunk_size,
         executor=executor, progress=progress, checkpoint=checkpoint,
@@ -119,14 +125,19 @@ def format_table1(rows: list[dict]) -> str:
 
 
 def write_table1_csv(rows: list[dict], path: str | os.PathLike) -> Path:
-    """Write ``table1.csv`` with :data:`TABLE1_COLUMNS` (DAF rounded to 4 decimals)."""
+    """Write ``table1.csv`` with :data:`TABLE1_COLUMNS` (DAF rounded to 4 decimals).
+
+    ``rel_diff`` is ``ours / paper - 1`` (empty where the paper gives no value).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(TABLE1_COLUMNS)
         for r in rows:
+            paper_value = r["paper_daf_mean"]
             writer.writerow([r["pavement"], r["vehicle"], r["node"], f"{r['daf_mean']:.4f}",
-                             f"{r['daf_std']:.4f}",
-                             "" if r["paper_daf_mean"] is None else r["paper_daf_mean"]])
+                             f"{r['daf_std']:.4f}", "" if paper_value is None else paper_value,
+                             "" if paper_value is None
+                             else f"{r['daf_mean'] / paper_value - 1:.4f}"])
     return path

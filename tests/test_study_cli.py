@@ -44,7 +44,11 @@ def test_cli_writes_the_files_and_refuses_to_overwrite(tmp_path, capsys):
         rows = list(csv.DictReader(handle))
     assert list(rows[0]) == list(study.TABLE1_COLUMNS)
     assert len(rows) == 12
+    for row in rows:
+        expected = float(row["daf_mean"]) / float(row["paper_daf_mean"]) - 1
+        assert float(row["rel_diff"]) == pytest.approx(expected, abs=1e-4)
     summary = json.loads((out / "summary.json").read_text())
+    assert summary["pavements"]["damaged"]["a"] == paper.CALIBRATED_A["damaged"]
     assert summary["first_frequency_hz"] == pytest.approx(3.45, rel=5e-3)
     assert summary["samples"] == 3
     assert "numpy" in summary["versions"]
@@ -64,10 +68,23 @@ def test_cli_writes_the_files_and_refuses_to_overwrite(tmp_path, capsys):
     np.testing.assert_array_equal(again.daf, case.daf)
 
 
+def test_cli_named_preset_and_bad_preset(tmp_path, capsys):
+    out = tmp_path / "iso"
+    argv = ["paper", "--samples", "2", "--out", str(out), "--executor", "none", "--n-modes",
+            "8", "--quiet", "--normal", "C", "--damaged", "honda"]
+    assert cli.main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["pavements"]["normal"]["gd0"] == pytest.approx(256e-6)
+    assert summary["pavements"]["damaged"]["a"] == pytest.approx(paper.pavement(
+        "damaged", "honda").a)
+    assert cli.main(argv[:-1] + ["excellent"] + ["--out", str(tmp_path / "x")]) == 2
+    assert "excellent" in capsys.readouterr().err
+
+
 def test_cli_help_documents_every_option(capsys):
     with pytest.raises(SystemExit):
         cli.main(["paper", "--help"])
     text = capsys.readouterr().out
     for option in ("--samples", "--seed", "--out", "--executor", "--workers", "--chunk-size",
-                   "--n-modes", "--overwrite", "--quiet"):
+                   "--n-modes", "--normal", "--damaged", "--overwrite", "--quiet"):
         assert option in text

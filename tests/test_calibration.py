@@ -1,0 +1,73 @@
+"""Exact roughness rescaling, the 1-D calibration fit, presets and claim metrics."""
+
+import numpy as np
+import pytest
+
+from bvi_nb import bridges, calibration, montecarlo, paper, reproduction
+from bvi_nb.roughness import HondaPSD, honda
+from bvi_nb.vehicles import Oscillator
+
+L = 20.0
+VEHICLE = Oscillator(mass=1e4, damping=3e4, stiffness=2e6)
+OPTIONS = dict(n_samples=8, seed=3, speed=12.0, nodes=[5, 9], n_modes=8)
+
+
+@pytest.fixture(scope="module")
+def beam():
+    return bridges.beam(L, 2.5e10, 1e4, 12, damping_ratio=0.02)
+
+
+@pytest.fixture(scope="module")
+def responses(beam):
+    return calibration.reference_responses(beam, VEHICLE, honda("ordinary"), chunk_size=3,
+                                           **OPTIONS)
+
+
+def test_rescaled_daf_equals_a_direct_run(beam, responses):
+    for a in (honda("good").a, honda("damaged").a, 7.5e-6):
+        direct = montecarlo.run(beam, VEHICLE, HondaPSD(a=a), progress=False, **OPTIONS)
+        np.testing.assert_allclose(responses.daf(a), direct.daf, rtol=1e-10)
+        rescaled = responses.result(a)
+        np.testing.assert_allclose(rescaled.mean, direct.mean, rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(rescaled.std, direct.std, rtol=1e-7, atol=1e-15)
+    # a = 0 is the smooth surface
+    np.testing.assert_allclose(responses.daf(0.0), np.broadcast_to(
+        direct.smooth_daf, responses.daf(0.0).shape), rtol=1e-12)
+
+
+def test_fit_recovers_a_known_level(responses):
+    true_a = 4.2e-6
+    targets = [responses.daf(true_a).mean(axis=0)]
+    a, residuals = calibration.fit_roughness_level([responses], targets)
+    assert a == pytest.approx(true_a, rel=1e-4)
+    assert np.abs(residuals).max() < 1e-4
+    with pytest.raises(ValueError):
+        calibration.fit_roughness_level([responses], [[0.9, 1.2]])
+
+
+def test_paper_pavement_presets():
+    calibrated = paper.pavement("damaged")
+    assert calibrated.a == paper.CALIBRATED_A["damaged"]
+    assert (calibrated.b, calibrated.f_min, calibrated.f_max) == (1.94, 0.05, 3.3)
+    assert paper.pavement("normal", "honda") == honda("ordinary")
+    assert paper.pavement("normal", "B").gd0 == pytest.approx(64e-6)
+    assert paper.pavement("damaged", "good") == honda("good")
+    with pytest.raises(ValueError):
+        paper.pavement("normal", "excellent")
+    # the calibrated levels keep the paper's ordering and fall in ISO classes C and D
+    assert paper.pavement("normal").iso_class() == "C"
+    assert paper.pavement("damaged").iso_class() == "D"
+
+
+def test_oscillation_index_separates_wiggly_from_smooth():
+    t = np.linspace(0, 1, 1001)
+    trend = 1 + 2 * t - t**2
+    assert reproduction.oscillation_index(t, trend, 1.0) < 1e-6
+    wiggly = trend + 0.05 * np.sin(2 * np.pi * 30 * t)
+    assert reproduction.oscillation_index(t, wiggly, 1.0) == pytest.approx(
+        0.05 / np.sqrt(2), rel=0.1)
+
+
+def test_convergence_metric():
+    base = {("a", "I"): (2.0, 4.0, 1.0)}
+    assert reproduction.convergence(base, {("a", "I"): (2.02, 4.0, 1.0)}) == pytest.approx(0.01)
