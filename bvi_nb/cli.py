@@ -35,9 +35,15 @@ def _executor(kind: str, workers: int):
             raise SystemExit(
                 "--executor dask-local needs dask.distributed: "
                 "python -m pip install -e \".[parallel]\"") from err
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          host="127.0.0.1", dashboard_address=None) as cluster, \
-                Client(cluster) as client:
+        import dask
+
+        # dask's workers default to MALLOC_TRIM_THRESHOLD_=65536, which slows the solver's
+        # per-step allocations by ~40 % (measured); leave malloc at its default
+        with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
+                              None}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None)
+        with cluster, Client(cluster) as client:
             yield client.get_executor()
     else:  # pragma: no cover - argparse restricts choices
         raise SystemExit(f"unknown executor {kind!r}")

@@ -283,6 +283,8 @@ def run(
     if dt is None:
         dt = default_dt(bridge, vehicle, speed=speed, lane_y=lane_y, f_road=psd.f_max,
                         approach=approach)
+    if isinstance(vehicle, Placement):
+        vehicle = [vehicle]
     if isinstance(vehicle, MovingForce | MovingMass | Oscillator):
         rear = 0.0
     else:
@@ -349,8 +351,9 @@ def run(
             ready: dict[int, tuple] = {}
             next_i = 0
             for fut in as_completed(futures):
-                i = index[id(fut)]
+                i = index.pop(id(fut))
                 ready[i] = fut.result()
+                futures[i] = None  # drop the future (and an executor's copy) once read
                 if bar is not None:
                     bar.update(tasks[i].count)
                 while next_i in ready:  # accumulate in sample order only

@@ -2,11 +2,18 @@
 
 BLAS threads are capped *before* numpy is imported: the solver does many tiny dense
 operations in tight loops, where a threaded BLAS only adds overhead and can change the
-last bits of results between runs.
+last bits of results between runs. The nbval kernels inherit these variables.
+
+Matplotlib's non-interactive backend is selected for this process only (not through
+``MPLBACKEND``, which the notebook kernels would inherit and which would stop their
+``plt.show()`` from emitting the figures nbval compares).
 """
 
 import os
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
-os.environ.setdefault("MPLBACKEND", "Agg")
+
+import matplotlib  # noqa: E402  (after the thread caps, which must precede numpy)
+
+matplotlib.use("Agg")
