@@ -264,6 +264,102 @@ def plot_mode(bridge, index: int, ax=None, kind: str = "contour"):
 
 # --- response figures ---
 
+
+def plot_crossing_samples(result, samples: dict | None = None, axes=None, static: bool = True,
+                          title: str | None = None):
+    """Displacement histories [mm] of chosen samples of one crossing, one panel per output.
+
+    Parameters
+    ----------
+    result : bvi_nb.simulate.Crossing
+    samples : dict, optional
+        ``{label: sample index}``, e.g. ``{"smooth": 0, "damaged #0": 1}`` for a crossing
+        that carried a zero profile and a rough one; default every sample as ``"#k"``.
+        Labels named like the paper's pavements ("smooth", "normal", "damaged") get the
+        paper's line styles (dotted, dashed, solid).
+    axes : array of Axes (1, n_outputs), optional
+    static : bool
+        Also draw the quasi-static curve (thin grey).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    ndarray of Axes (1, n_outputs)
+    """
+    if samples is None:
+        samples = {f"#{k}": k for k in range(result.n_samples)}
+    n_out = len(result.output_labels)
+    axes = _axes_grid(axes, 1, n_out, height=3.0)
+    for o, name in enumerate(result.output_labels):
+        ax = axes[0, o]
+        if static:
+            ax.plot(result.t, _MM * result.static[:, o], color="0.5", lw=0.9, label="static")
+        for c, (label, k) in enumerate(samples.items()):
+            style = _PAVEMENT_STYLE.get(str(label).split()[0], "-")
+            ax.plot(result.t, _MM * result.displacement[k, :, o], style, color=f"C{c}",
+                    lw=1.2, label=label)
+        ax.set_title(name)
+        ax.set_xlabel("time t [s]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("displacement w [mm] (up +)")
+    axes[0, 0].legend(fontsize="small")
+    if title:
+        axes[0, 0].figure.suptitle(title)
+    return axes
+
+
+def plot_speed_sweep(sweep, ax=None, smooth: bool = True, peaks: bool = True,
+                     title: str | None = None):
+    """Mean DAF per output against speed [m/s], with the speed parameter alpha on top.
+
+    Parameters
+    ----------
+    sweep : bvi_nb.sweep.SpeedSweep
+        ``speeds`` [m/s], ``alpha = v / (2 f_1 L)`` [-], ``mean_daf`` and ``smooth_daf``
+        (n_speeds, n_outputs), ``output_labels``, ``n_samples``.
+    ax : matplotlib Axes, optional
+    smooth : bool
+        Also draw the smooth-surface DAF (dashed, same colour) when the sweep has samples.
+    peaks : bool
+        Mark the interior local maxima (resonance peaks) of each curve with triangles
+        (open on the mean, filled on the smooth curve).
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The speed axes; the alpha axis is its ``secondary_xaxis("top")``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    v = np.asarray(sweep.speeds, dtype=float)
+    mean = np.asarray(sweep.mean_daf, dtype=float)
+    rough = int(getattr(sweep, "n_samples", 0)) > 0
+    for o, name in enumerate(sweep.output_labels):
+        color = f"C{o}"
+        label = f"{name}, mean (n={sweep.n_samples})" if rough else f"{name}, smooth"
+        ax.plot(v, mean[:, o], "o-", ms=3, color=color, label=label)
+        curves = [(mean[:, o], dict(ms=8, mfc="none", mew=1.4))]
+        if smooth and rough:
+            ax.plot(v, sweep.smooth_daf[:, o], "--", lw=1.0, color=color,
+                    label=f"{name}, smooth")
+            curves.append((np.asarray(sweep.smooth_daf[:, o], dtype=float), dict(ms=5)))
+        if peaks and v.size >= 3:
+            for y, style in curves:
+                top = np.flatnonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:])) + 1
+                ax.plot(v[top], y[top], "v", color=color, **style)
+    ratio = float(sweep.alpha[0] / v[0])  # alpha = ratio * v
+    sec = ax.secondary_xaxis("top", functions=(lambda s: s * ratio, lambda a: a / ratio))
+    sec.set_xlabel(r"speed parameter $\alpha = v / (2 f_1 L)$ [-]")
+    ax.set_xlabel("speed v [m/s]")
+    ax.set_ylabel("DAF [-]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    if title:
+        ax.set_title(title)
+    return ax
+
 _PAVEMENT_STYLE = {"smooth": ":", "normal": "--", "damaged": "-"}
 _MM = 1e3  # m -> mm
 

@@ -1,0 +1,210 @@
+"""Speed sweeps: mean and smooth-surface DAF against speed and the speed parameter alpha.
+
+For every speed ``v`` a Monte Carlo crossing gives the mean DAF over ``n_samples``
+roughness samples and the DAF for the smooth surface, at each output node: the same numbers
+as :func:`bvi_nb.montecarlo.run` (same profiles, time step and DAF), computed in one batched
+march per speed that carries the smooth surface as a zero profile.
+
+The speed parameter of a single moving load (Frýba) is
+
+    alpha = v / (2 f_1 L)
+
+with ``f_1`` the bridge's first natural frequency [Hz] and ``L`` the span [m]; ``alpha =
+1`` is the classical critical speed of a simply supported beam, and a single moving force
+has its largest DAF (about 1.7 when undamped and measured during the crossing) near
+``alpha ~ 0.5-0.6``. Every speed uses the same seed, so sample ``k`` has the same profile
+at every speed (common random numbers: the curves are smooth in ``v``).
+
+The DAF is that of :meth:`bvi_nb.simulate.Crossing.daf`: the maximum over the crossing of
+``|dynamic| / max |static|`` (no free vibration after the vehicle leaves).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import paper
+from .roughness import Profiles, sample
+from .simulate import crossing, default_dt
+from .vehicles import Placement
+
+__all__ = ["SpeedSweep", "speed_sweep", "speed_parameter"]
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedSweep:
+    """Result of :func:`speed_sweep` (SI units).
+
+    Attributes
+    ----------
+    speeds : ndarray (n_speeds,)
+        Vehicle speeds [m/s].
+    alpha : ndarray (n_speeds,)
+        Speed parameter ``v / (2 f_1 L)`` [-].
+    mean_daf, smooth_daf : ndarray (n_speeds, n_outputs)
+        Mean DAF over the roughness samples and DAF on the smooth surface; equal when
+        there is no roughness (``psd=None``, ``n_samples=0``).
+    std_daf : ndarray (n_speeds, n_outputs)
+        Sample standard deviation of the DAF (``ddof=1``; zeros for fewer than 2 samples).
+    output_labels : tuple of str
+    first_frequency : float
+        ``f_1`` [Hz].
+    length : float
+        Span ``L`` [m].
+    n_samples : int
+        Roughness samples per speed (0 for a smooth surface).
+    """
+
+    speeds: np.ndarray
+    alpha: np.ndarray
+    mean_daf: np.ndarray
+    smooth_daf: np.ndarray
+    std_daf: np.ndarray
+    output_labels: tuple[str, ...]
+    first_frequency: float
+    length: float
+    n_samples: int
+
+    def critical_speed(self) -> float:
+        """Speed at which ``alpha = 1``, ``2 f_1 L`` [m/s]."""
+        return 2.0 * self.first_frequency * self.length
+
+    def peak(self, output: int = 0, smooth: bool = False) -> tuple[float, float, float]:
+        """``(speed [m/s], alpha [-], DAF)`` of the largest (mean or smooth) DAF at an output."""
+        daf = (self.smooth_daf if smooth else self.mean_daf)[:, output]
+        i = int(np.argmax(daf))
+        return float(self.speeds[i]), float(self.alpha[i]), float(daf[i])
+
+
+def _path_length(bridge, vehicle) -> float:
+    """Profile length of :func:`bvi_nb.montecarlo.run`: span plus the rearmost entry offset."""
+    if isinstance(vehicle, Sequence):
+        entries = [v.entry_x if isinstance(v, Placement) else (v[2] if len(v) == 3 else 0.0)
+                   for v in vehicle]
+        return float(bridge.length) - min(0.0, min(float(e) for e in entries))
+    return float(bridge.length)
+
+
+def speed_parameter(bridge, speed) -> np.ndarray | float:
+    """``alpha = v / (2 f_1 L)`` [-] for speed(s) ``v`` [m/s] on ``bridge``."""
+    factor = 1.0 / (2.0 * float(bridge.frequencies(1)[0]) * float(bridge.length))
+    return np.asarray(speed, dtype=float) * factor
+
+
+def speed_sweep(
+    bridge,
+    vehicle,
+    psd,
+    speeds: Sequence[float],
+    *,
+    n_samples: int,
+    seed: int,
+    n_modes: int | None = 40,
+    nodes: Sequence[int] | None = None,
+    lane_y: float | None = None,
+    dx: float = 0.05,
+    progress: bool = False,
+    callback=None,
+) -> SpeedSweep:
+    """Mean and smooth-surface DAF at each node for a range of speeds.
+
+    Parameters
+    ----------
+    bridge : Bridge
+        E.g. :func:`bvi_nb.paper.bridge` or :func:`bvi_nb.bridges.beam`.
+    vehicle : MovingForce, MovingMass, Oscillator or list of (vehicle, lane_y, entry_x)
+    psd : HondaPSD, ISO8608PSD or None
+        Roughness PSD; ``None`` (or ``n_samples=0``) sweeps the smooth surface only.
+    speeds : sequence of float
+        Speeds [m/s], each > 0.
+    n_samples : int
+        Roughness samples per speed (>= 0).
+    seed : int
+        Root seed, the same at every speed.
+    n_modes : int or None
+        Bridge modes kept (capped at the bridge's number of dofs); ``None`` = full FE.
+    nodes : sequence of int, optional
+        Output nodes; default :data:`bvi_nb.paper.OUTPUT_NODES` for a deck and the
+        midspan node for a beam.
+    lane_y : float, optional
+        Lane [m]; default :data:`bvi_nb.paper.LANE_Y` on a deck wide enough for it.
+    dx : float
+        Roughness grid [m].
+    progress : bool
+        tqdm bar over the speeds.
+    callback : callable, optional
+        Called as ``callback(done, total)`` after every speed (e.g. to drive an
+        ``ipywidgets.IntProgress``).
+
+    Returns
+    -------
+    SpeedSweep
+    """
+    speeds = np.asarray(speeds, dtype=float).ravel()
+    if speeds.size == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise ValueError(f"speeds must be a non-empty sequence of speeds > 0 m/s, got {speeds}")
+    if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples < 0:
+        raise ValueError(f"n_samples must be an integer >= 0, got {n_samples}")
+    n_samples = int(n_samples) if psd is not None else 0
+    if nodes is None:
+        nodes = (bridge.n_x // 2 + 1,) if bridge.kind == "beam" else paper.OUTPUT_NODES
+    nodes = [int(k) for k in nodes]
+    if lane_y is None and bridge.kind != "beam" and bridge.width >= paper.LANE_Y:
+        lane_y = paper.LANE_Y
+    if n_modes is not None:
+        n_modes = min(int(n_modes), bridge.n_dof)
+
+    profiles = None
+    if n_samples > 0:
+        # as montecarlo.run: samples 0..n-1 of the seed over the path, one batched march per
+        # speed carrying a zero profile first (the smooth surface) -- the same numbers as
+        # montecarlo.run (per-sample arithmetic does not depend on the batch), half the work
+        rough = sample(psd, length=_path_length(bridge, vehicle), dx=dx, n_samples=n_samples,
+                       seed=seed)
+        profiles = Profiles(rough.x, np.vstack([np.zeros_like(rough.x), rough.elevation]),
+                            np.vstack([np.zeros_like(rough.x), rough.slope]), f_max=rough.f_max)
+
+    n_out = len(nodes)
+    mean = np.empty((speeds.size, n_out))
+    smooth = np.empty((speeds.size, n_out))
+    std = np.zeros((speeds.size, n_out))
+    labels: tuple[str, ...] = ()
+    bar = None
+    if progress:
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:  # tqdm is optional: no bar
+            tqdm = None
+        if tqdm is not None:
+            bar = tqdm(total=speeds.size, desc="speed sweep", unit="speed")
+    try:
+        for i, v in enumerate(speeds):
+            dt = None
+            if profiles is not None:
+                dt = default_dt(bridge, vehicle, speed=float(v), lane_y=lane_y, f_road=psd.f_max)
+            res = crossing(bridge, vehicle, speed=float(v), lane_y=lane_y, profile=profiles,
+                           dt=dt, n_modes=n_modes, nodes=nodes)
+            daf = res.daf()
+            smooth[i] = daf[0]
+            if profiles is None:
+                mean[i] = daf[0]
+            else:
+                mean[i] = daf[1:].mean(axis=0)
+                if n_samples > 1:
+                    std[i] = daf[1:].std(axis=0, ddof=1)
+            labels = res.output_labels
+            if bar is not None:
+                bar.update(1)
+            if callback is not None:
+                callback(i + 1, speeds.size)
+    finally:
+        if bar is not None:
+            bar.close()
+
+    return SpeedSweep(speeds=speeds, alpha=np.asarray(speed_parameter(bridge, speeds)),
+                      mean_daf=mean, smooth_daf=smooth, std_daf=std, output_labels=labels,
+                      first_frequency=float(bridge.frequencies(1)[0]),
+                      length=float(bridge.length), n_samples=n_samples)

@@ -1,0 +1,501 @@
+"""Interactive explorer of a crossing of the paper's bridge (ipywidgets).
+
+>>> from bvi_nb.widgets import Explorer
+>>> ex = Explorer()          # doctest: +SKIP
+>>> ex.widget                # display in Jupyter  # doctest: +SKIP
+
+Changing a control recomputes one crossing on the **modal** model (``n_modes`` modes,
+default 40) for the smooth surface and one rough sample together (a single batched march:
+the smooth surface is carried as a zero profile), then redraws the deck with the lane
+(:func:`bvi_nb.plots.plot_mesh`), the displacement histories at the output nodes
+(:func:`bvi_nb.plots.plot_crossing_samples`) and a line with the DAFs. The rough sample is
+sample 0 of the chosen seed, the same profile :func:`bvi_nb.montecarlo.run` uses first,
+with the same time step, so its DAF equals the Monte Carlo run's ``daf[0]``.
+
+The heavier Monte Carlo (``n`` samples, :func:`bvi_nb.montecarlo.run` with a tqdm bar) runs
+only from the "Run Monte Carlo" button; it shows the DAF histograms with double log-normal
+fits (:func:`bvi_nb.fitting.fit_double_lognormal`, for ``n >= 10``). The "Speed sweep" tab
+runs :func:`bvi_nb.sweep.speed_sweep` and plots :func:`bvi_nb.plots.plot_speed_sweep`.
+
+Everything is reachable without a browser: :attr:`Explorer.controls` (the widgets),
+:meth:`Explorer.state`, :meth:`Explorer.update`, :meth:`Explorer.run_monte_carlo`,
+:meth:`Explorer.run_speed_sweep` and the ``last_*`` attributes. Invalid input (a negative
+mass, a lane off the deck, ...) is shown as a message in the UI and the last good result
+is kept.
+
+Vehicles
+--------
+"Vehicle I" / "Vehicle II" are :data:`bvi_nb.paper.VEHICLE_I` / ``VEHICLE_II``; "custom
+oscillator" uses the mass [kg], damping [kg/s] and stiffness [N/m] fields; "moving mass"
+uses the mass; "moving force" a force of weight ``mass * g`` [N].
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import time
+
+import ipywidgets as W
+import numpy as np
+from IPython.display import Image, display
+from matplotlib.figure import Figure
+
+from . import fitting, montecarlo, paper, plots, roughness, simulate, sweep
+from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator
+
+__all__ = ["Explorer", "PAVEMENT_OPTIONS", "VEHICLE_OPTIONS", "pavement_psd"]
+
+#: Pavement choices: (label, key); keys are "smooth", "paper:<name>", "honda:<condition>",
+#: "iso:<class>".
+PAVEMENT_OPTIONS: tuple[tuple[str, str], ...] = (
+    ("smooth", "smooth"),
+    *((f"paper: {name}", f"paper:{name}") for name in paper.PAVEMENTS),
+    *((f"Honda: {c}", f"honda:{c}") for c in roughness.HONDA_CONDITIONS),
+    *((f"ISO 8608 {c}", f"iso:{c}") for c in roughness.ISO8608_CLASSES),
+)
+#: Vehicle choices.
+VEHICLE_OPTIONS = ("Vehicle I", "Vehicle II", "custom oscillator", "moving force",
+                   "moving mass")
+
+_ERROR_STYLE = "color:#b00020;font-weight:bold"
+
+
+def pavement_psd(key: str):
+    """Roughness PSD for a :data:`PAVEMENT_OPTIONS` key (``None`` for ``"smooth"``).
+
+    The paper's "normal"/"damaged" come from :func:`bvi_nb.paper.pavement`, the Honda
+    conditions from :func:`bvi_nb.roughness.honda`, ISO classes from
+    :func:`bvi_nb.roughness.iso8608`.
+    """
+    if key == "smooth":
+        return None
+    family, _, name = key.partition(":")
+    if family == "paper":
+        return paper.pavement(name)
+    if family == "honda":
+        return roughness.honda(name)
+    if family == "iso":
+        return roughness.iso8608(name)
+    raise ValueError(f"unknown pavement {key!r}")
+
+
+def _label_of(key: str) -> str:
+    return dict((v, k) for k, v in PAVEMENT_OPTIONS)[key]
+
+
+class Explorer:
+    """An ipywidgets explorer of one crossing of ``bridge`` (default the paper's bridge).
+
+    Parameters
+    ----------
+    bridge : Bridge, optional
+        Default :func:`bvi_nb.paper.bridge`.
+    n_modes : int
+        Modes of the modal model used everywhere in the explorer.
+    nodes : sequence of int
+        Output nodes (default the paper's 10, 38, 59).
+    dx : float
+        Roughness grid [m].
+    progress : bool
+        Show tqdm progress bars for the Monte Carlo and the sweep.
+    auto_update : bool
+        Compute the first crossing on construction.
+    dpi : float
+        Resolution of the PNG figures shown.
+
+    Attributes
+    ----------
+    controls : dict of str to ipywidgets.Widget
+        ``pavement, vehicle, mass, damping, stiffness, speed, lane_y, n_samples, seed,
+        run_monte_carlo, sweep_speeds, sweep_count, sweep_samples, run_sweep``.
+    widget : ipywidgets.Widget
+        The top-level container to display.
+    last_crossing : Crossing or None
+        Last good single crossing: sample 0 smooth, sample 1 rough (only sample 0 for the
+        smooth pavement).
+    last_daf : ndarray (n_outputs,) or None
+        DAF of the rough sample shown (the smooth DAF for the smooth pavement).
+    last_smooth_daf : ndarray (n_outputs,) or None
+    last_monte_carlo : MonteCarloResult or None
+    last_fits : dict of int to DoubleLogNormal
+        Fits of the last Monte Carlo per output index.
+    last_sweep : SpeedSweep or None
+    last_error : str or None
+        Message of the last failed action (cleared by a successful one).
+    last_update_seconds : float
+        Wall time of the last :meth:`update` (crossing, drawing and PNG rendering).
+    figures : dict of str to matplotlib.figure.Figure
+        Last figures drawn: ``deck``, ``histories``, ``histogram``, ``sweep``.
+    """
+
+    def __init__(self, bridge=None, *, n_modes: int = 40, nodes=paper.OUTPUT_NODES,
+                 dx: float = 0.05, progress: bool = True, auto_update: bool = True,
+                 dpi: float = 80.0):
+        self.bridge = paper.bridge() if bridge is None else bridge
+        self.n_modes = min(int(n_modes), self.bridge.n_dof)
+        self.nodes = tuple(int(k) for k in nodes)
+        self.dx = float(dx)
+        self.progress = bool(progress)
+        self.dpi = float(dpi)
+        self.last_crossing = None
+        self.last_daf = None
+        self.last_smooth_daf = None
+        self.last_monte_carlo = None
+        self.last_fits: dict = {}
+        self.last_sweep = None
+        self.last_error: str | None = None
+        self.last_update_seconds = float("nan")
+        self.figures: dict[str, Figure] = {}
+        self._deck_lane = None
+        self._hold = False
+        self._build()
+        if auto_update:
+            self.update()
+
+    # ------------------------------------------------------------------ layout
+    def _build(self) -> None:
+        width = float(self.bridge.width)
+        wide = {"description_width": "110px"}
+        lay = W.Layout(width="330px")
+        c = {
+            "pavement": W.Dropdown(options=list(PAVEMENT_OPTIONS), value="smooth",
+                                   description="pavement", style=wide, layout=lay),
+            "vehicle": W.Dropdown(options=list(VEHICLE_OPTIONS), value="Vehicle I",
+                                  description="vehicle", style=wide, layout=lay),
+            "mass": W.FloatText(value=paper.VEHICLE_II.mass, description="mass [kg]",
+                                style=wide, layout=lay),
+            "damping": W.FloatText(value=paper.VEHICLE_II.damping,
+                                   description="damping [kg/s]", style=wide, layout=lay),
+            "stiffness": W.FloatText(value=paper.VEHICLE_II.stiffness,
+                                     description="stiffness [N/m]", style=wide, layout=lay),
+            "speed": W.FloatSlider(value=paper.SPEED, min=1.0, max=40.0, step=0.5,
+                                   description="speed [m/s]", continuous_update=False,
+                                   style=wide, layout=lay),
+            "lane_y": W.FloatSlider(value=min(paper.LANE_Y, width) if width else 0.0,
+                                    min=0.0, max=width, step=0.05, readout_format=".3f",
+                                    description="lane y [m]", continuous_update=False,
+                                    disabled=width == 0.0, style=wide, layout=lay),
+            "n_samples": W.BoundedIntText(value=100, min=1, max=100000,
+                                          description="samples n", style=wide, layout=lay),
+            "seed": W.BoundedIntText(value=paper.SEED, min=0, max=2**31 - 1,
+                                     description="seed", style=wide, layout=lay),
+            "run_monte_carlo": W.Button(description="Run Monte Carlo", button_style="primary",
+                                        icon="play"),
+            "sweep_speeds": W.FloatRangeSlider(value=(2.5, 40.0), min=1.0, max=60.0, step=0.5,
+                                               description="speeds [m/s]",
+                                               continuous_update=False, style=wide,
+                                               layout=W.Layout(width="420px")),
+            "sweep_count": W.BoundedIntText(value=16, min=2, max=200,
+                                            description="speeds", style=wide, layout=lay),
+            "sweep_samples": W.BoundedIntText(value=10, min=0, max=10000,
+                                              description="samples/speed", style=wide,
+                                              layout=lay),
+            "run_sweep": W.Button(description="Run speed sweep", button_style="primary",
+                                  icon="play"),
+        }
+        self.controls = c
+        c["pavement"].add_class("bvi-pavement")
+        c["vehicle"].add_class("bvi-vehicle")
+        self.message = W.HTML(value="").add_class("bvi-message")
+        self.daf_text = W.HTML(value="").add_class("bvi-daf")
+        self.timing_text = W.HTML(value="")
+        self.deck_out = W.Output().add_class("bvi-deck")
+        self.history_out = W.Output().add_class("bvi-histories")
+        self.mc_progress_out = W.Output()
+        self.mc_out = W.Output()
+        self.mc_text = W.HTML(value="Press <b>Run Monte Carlo</b> for the DAF distribution "
+                                    "over n roughness samples.")
+        self.sweep_progress_out = W.Output()
+        self.sweep_out = W.Output()
+        self.sweep_text = W.HTML(value="Press <b>Run speed sweep</b> for mean DAF against "
+                                       "speed (samples/speed = 0: smooth surface only).")
+
+        for name in ("pavement", "vehicle", "mass", "damping", "stiffness", "speed",
+                     "lane_y", "seed"):
+            c[name].observe(self._on_change, names="value")
+        c["run_monte_carlo"].on_click(lambda _b: self.run_monte_carlo())
+        c["run_sweep"].on_click(lambda _b: self.run_speed_sweep())
+        self._sync_custom_fields()
+
+        panel = W.VBox([
+            W.HTML("<b>Crossing of the paper's bridge</b> "
+                   f"(modal model, {self.n_modes} modes)"),
+            c["pavement"], c["vehicle"], c["mass"], c["damping"], c["stiffness"],
+            c["speed"], c["lane_y"], c["seed"], self.message,
+        ], layout=W.Layout(min_width="340px"))
+        crossing_tab = W.VBox([self.daf_text, self.timing_text, self.history_out,
+                               self.deck_out])
+        mc_tab = W.VBox([W.HBox([c["n_samples"], c["run_monte_carlo"]]),
+                         self.mc_progress_out, self.mc_text, self.mc_out])
+        sweep_tab = W.VBox([W.HBox([c["sweep_speeds"], c["sweep_count"]]),
+                            W.HBox([c["sweep_samples"], c["run_sweep"]]),
+                            self.sweep_progress_out, self.sweep_text, self.sweep_out])
+        self.tabs = W.Tab(children=[crossing_tab, mc_tab, sweep_tab])
+        self.tabs.titles = ("Crossing", "Monte Carlo", "Speed sweep")
+        self.widget = W.HBox([panel, self.tabs]).add_class("bvi-explorer")
+
+    def _ipython_display_(self):  # pragma: no cover - notebook only
+        display(self.widget)
+
+    def _sync_custom_fields(self) -> None:
+        vehicle = self.controls["vehicle"].value
+        self.controls["mass"].disabled = vehicle in ("Vehicle I", "Vehicle II")
+        for name in ("damping", "stiffness"):
+            self.controls[name].disabled = vehicle != "custom oscillator"
+
+    # ------------------------------------------------------------------ inputs
+    def state(self) -> dict:
+        """The current parameters (plain Python values, SI units)."""
+        c = self.controls
+        return {
+            "pavement": c["pavement"].value,
+            "vehicle": c["vehicle"].value,
+            "mass": float(c["mass"].value),
+            "damping": float(c["damping"].value),
+            "stiffness": float(c["stiffness"].value),
+            "speed": float(c["speed"].value),
+            "lane_y": None if self.bridge.kind == "beam" else float(c["lane_y"].value),
+            "n_samples": int(c["n_samples"].value),
+            "seed": int(c["seed"].value),
+            "n_modes": self.n_modes,
+            "nodes": self.nodes,
+        }
+
+    def vehicle(self, state: dict | None = None):
+        """The vehicle object of ``state`` (default the current one); raises ValueError."""
+        s = self.state() if state is None else state
+        name = s["vehicle"]
+        if name == "Vehicle I":
+            return paper.VEHICLE_I
+        if name == "Vehicle II":
+            return paper.VEHICLE_II
+        if name == "custom oscillator":
+            return Oscillator(mass=s["mass"], damping=s["damping"], stiffness=s["stiffness"])
+        if name == "moving force":
+            if not np.isfinite(s["mass"]) or s["mass"] <= 0:
+                raise ValueError(f"mass must be > 0 kg, got {s['mass']}")
+            return MovingForce(weight=s["mass"] * GRAVITY)
+        if name == "moving mass":
+            return MovingMass(mass=s["mass"])
+        raise ValueError(f"unknown vehicle {name!r}")
+
+    def psd(self, state: dict | None = None):
+        """Roughness PSD of the chosen pavement (``None`` = smooth)."""
+        s = self.state() if state is None else state
+        return pavement_psd(s["pavement"])
+
+    # ------------------------------------------------------------------ messages
+    def _show_error(self, action: str, exc: Exception) -> None:
+        text = f"{action} failed: {exc}" if str(exc) else f"{action} failed: {type(exc).__name__}"
+        self.last_error = text
+        self.message.value = (f'<span style="{_ERROR_STYLE}">&#9888; {html.escape(text)}</span>'
+                              "<br><i>showing the last valid result</i>")
+
+    def _clear_error(self) -> None:
+        self.last_error = None
+        self.message.value = ""
+
+    def _on_change(self, _change=None) -> None:
+        if self._hold:
+            return
+        self._sync_custom_fields()
+        self.update()
+
+    def set(self, **values) -> bool:
+        """Set several controls (by :attr:`controls` name) and update once.
+
+        Returns what :meth:`update` returns.
+        """
+        unknown = sorted(set(values) - set(self.controls))
+        if unknown:
+            raise KeyError(f"unknown controls {unknown}; choose from {sorted(self.controls)}")
+        self._hold = True
+        try:
+            for name, value in values.items():
+                self.controls[name].value = value
+        finally:
+            self._hold = False
+        self._sync_custom_fields()
+        return self.update()
+
+    # ------------------------------------------------------------------ single crossing
+    def _compute(self, s: dict):
+        veh = self.vehicle(s)
+        psd = self.psd(s)
+        self.bridge.check_lane(0.0 if s["lane_y"] is None else s["lane_y"])
+        kwargs = dict(speed=s["speed"], lane_y=s["lane_y"], n_modes=self.n_modes,
+                      nodes=self.nodes)
+        if psd is None:
+            res = simulate.crossing(self.bridge, veh, **kwargs)
+            return res, res.daf()[0], res.daf()[0]
+        # as montecarlo.run: profile sample 0 of the seed over the span, dt for the PSD cut-off
+        rough = roughness.sample(psd, length=self.bridge.length, dx=self.dx, n_samples=1,
+                                 seed=s["seed"])
+        both = roughness.Profiles(
+            rough.x, np.vstack([np.zeros_like(rough.elevation), rough.elevation]),
+            np.vstack([np.zeros_like(rough.slope), rough.slope]), f_max=rough.f_max)
+        dt = simulate.default_dt(self.bridge, veh, speed=s["speed"], lane_y=s["lane_y"],
+                                 f_road=psd.f_max)
+        res = simulate.crossing(self.bridge, veh, profile=both, dt=dt, **kwargs)
+        daf = res.daf()
+        return res, daf[1], daf[0]
+
+    def update(self) -> bool:
+        """Recompute the single crossing and redraw; return False (and show why) on error."""
+        t0 = time.perf_counter()
+        s = self.state()
+        try:
+            res, daf, smooth_daf = self._compute(s)
+        except Exception as exc:  # any failure is reported in the UI
+            self._show_error("crossing", exc)
+            return False
+        self.last_crossing, self.last_daf, self.last_smooth_daf = res, daf, smooth_daf
+        self._clear_error()
+        self._draw_crossing(s)
+        self.last_update_seconds = time.perf_counter() - t0
+        self.timing_text.value = (f"<small>{res.t.size} time steps, dt = {res.dt * 1e3:.3f} ms,"
+                                  f" updated in {self.last_update_seconds:.2f} s</small>")
+        return True
+
+    def _daf_line(self, s: dict) -> str:
+        names = [label.replace("node ", "") for label in self.last_crossing.output_labels]
+        head = "DAF at node " + " / ".join(names)
+        smooth = " / ".join(f"{d:.3f}" for d in self.last_smooth_daf)
+        line = f"<b>{head}</b>: smooth {smooth}"
+        if s["pavement"] != "smooth":
+            rough = " / ".join(f"{d:.3f}" for d in self.last_daf)
+            line += f"; {html.escape(_label_of(s['pavement']))} sample #0: <b>{rough}</b>"
+        return line + f" &nbsp; ({html.escape(s['vehicle'])}, v = {s['speed']:g} m/s)"
+
+    def _draw_crossing(self, s: dict) -> None:
+        res = self.last_crossing
+        self.daf_text.value = self._daf_line(s)
+        samples = {"smooth": 0}
+        if res.n_samples > 1:
+            samples[f"{_label_of(s['pavement'])} #0"] = 1
+        # fixed margins: a layout engine would triple the drawing time of this live figure
+        fig = Figure(figsize=(12, 3.2))
+        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.83, wspace=0.18)
+        axes = fig.subplots(1, len(self.nodes), squeeze=False)
+        plots.plot_crossing_samples(res, samples, axes=axes,
+                                    title=f"{s['vehicle']} at {s['speed']:g} m/s")
+        self.figures["histories"] = fig
+        self._show(self.history_out, fig)
+        if self._deck_lane != s["lane_y"]:  # the deck only depends on the lane
+            fig = Figure(figsize=(9, 3.6), layout="constrained")
+            plots.plot_mesh(self.bridge, ax=fig.subplots(), lane_y=s["lane_y"],
+                            nodes=self.nodes)
+            self.figures["deck"] = fig
+            self._show(self.deck_out, fig)
+            self._deck_lane = s["lane_y"]
+
+    def _show(self, out: W.Output, fig: Figure) -> None:
+        """Render ``fig`` to PNG and show it in ``out`` (works with any matplotlib backend)."""
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=self.dpi)
+        with out:
+            out.clear_output(wait=True)
+            display(Image(data=buf.getvalue(), format="png"))
+
+    # ------------------------------------------------------------------ Monte Carlo
+    def monte_carlo_kwargs(self, state: dict | None = None) -> dict:
+        """Arguments of the :func:`bvi_nb.montecarlo.run` call made by the button."""
+        s = self.state() if state is None else state
+        n = s["n_samples"]
+        return dict(n_samples=n, seed=s["seed"], speed=s["speed"], lane_y=s["lane_y"],
+                    nodes=self.nodes, n_modes=self.n_modes, dx=self.dx,
+                    # about 10 progress steps; results do not depend on the chunk size
+                    chunk_size=max(25, -(-n // 10)))
+
+    def run_monte_carlo(self) -> bool:
+        """Run the Monte Carlo for the current inputs and draw the DAF histograms + fits."""
+        s = self.state()
+        button = self.controls["run_monte_carlo"]
+        button.disabled = True
+        try:
+            veh = self.vehicle(s)
+            psd = self.psd(s)
+            if psd is None:
+                raise ValueError("the smooth pavement has no randomness: choose a rough one")
+            self.mc_text.value = f"running {s['n_samples']} samples ..."
+            with self.mc_progress_out:
+                self.mc_progress_out.clear_output()
+                res = montecarlo.run(self.bridge, veh, psd, progress=self.progress,
+                                     **self.monte_carlo_kwargs(s))
+        except Exception as exc:  # reported in the UI
+            self._show_error("Monte Carlo", exc)
+            self.mc_text.value = (f'<span style="{_ERROR_STYLE}">'
+                                  f"{html.escape(self.last_error)}</span>")
+            return False
+        finally:
+            button.disabled = False
+        self.last_monte_carlo = res
+        self._clear_error()
+        label = _label_of(s["pavement"])
+        fits = {}
+        if res.n_samples >= fitting.MIN_SAMPLES_MIXTURE:
+            for o in range(res.daf.shape[1]):
+                try:
+                    fits[o] = fitting.fit_double_lognormal(res.daf[:, o])
+                except ValueError:  # e.g. identical samples (a moving force)
+                    pass
+        self.last_fits = fits
+        means = " / ".join(f"{d:.3f}" for d in res.daf_mean())
+        note = "" if fits else (f" (no fit: needs >= {fitting.MIN_SAMPLES_MIXTURE} "
+                                "distinct samples)")
+        self.mc_text.value = (f"<b>{label}</b>, {s['vehicle']}, v = {s['speed']:g} m/s, "
+                              f"n = {res.n_samples}, seed {s['seed']}: mean DAF "
+                              f"{means}; smooth "
+                              + " / ".join(f"{d:.3f}" for d in res.smooth_daf) + note)
+        fig = Figure(figsize=(12, 3.4), layout="constrained")
+        axes = fig.subplots(1, res.daf.shape[1], squeeze=False)
+        plots.plot_daf_histograms({label: res}, {(label, o): f for o, f in fits.items()},
+                                  axes=axes, bins=min(40, max(5, res.n_samples // 5)))
+        self.figures["histogram"] = fig
+        self._show(self.mc_out, fig)
+        return True
+
+    # ------------------------------------------------------------------ speed sweep
+    def sweep_speeds(self) -> np.ndarray:
+        """The speeds [m/s] of the sweep controls (evenly spaced)."""
+        lo, hi = self.controls["sweep_speeds"].value
+        return np.linspace(lo, hi, int(self.controls["sweep_count"].value))
+
+    def run_speed_sweep(self) -> bool:
+        """Run :func:`bvi_nb.sweep.speed_sweep` for the current vehicle and pavement."""
+        s = self.state()
+        button = self.controls["run_sweep"]
+        button.disabled = True
+        try:
+            veh = self.vehicle(s)
+            psd = self.psd(s)
+            n = int(self.controls["sweep_samples"].value) if psd is not None else 0
+            self.sweep_text.value = "sweeping ..."
+            with self.sweep_progress_out:
+                self.sweep_progress_out.clear_output()
+                res = sweep.speed_sweep(self.bridge, veh, psd, self.sweep_speeds(),
+                                        n_samples=n, seed=s["seed"], n_modes=self.n_modes,
+                                        nodes=self.nodes, lane_y=s["lane_y"], dx=self.dx,
+                                        progress=self.progress)
+        except Exception as exc:  # reported in the UI
+            self._show_error("speed sweep", exc)
+            self.sweep_text.value = (f'<span style="{_ERROR_STYLE}">'
+                                     f"{html.escape(self.last_error)}</span>")
+            return False
+        finally:
+            button.disabled = False
+        self.last_sweep = res
+        self._clear_error()
+        v, a, d = res.peak(0)
+        self.sweep_text.value = (
+            f"{s['vehicle']}, {_label_of(s['pavement'])}: f1 = {res.first_frequency:.2f} Hz,"
+            f" L = {res.length:.2f} m, critical speed 2 f1 L = {res.critical_speed():.0f} m/s;"
+            f" largest mean DAF at {res.output_labels[0]}: {d:.3f} at v = {v:g} m/s "
+            f"(alpha = {a:.3f})")
+        fig = Figure(figsize=(9, 4.2), layout="constrained")
+        plots.plot_speed_sweep(res, ax=fig.subplots(),
+                               title=f"{s['vehicle']}, {_label_of(s['pavement'])}")
+        self.figures["sweep"] = fig
+        self._show(self.sweep_out, fig)
+        return True

@@ -1,0 +1,136 @@
+"""The ipywidgets explorer (bvi_nb.widgets), driven through its controls without a browser."""
+
+import ipywidgets as W
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from bvi_nb import montecarlo, paper
+from bvi_nb.widgets import PAVEMENT_OPTIONS, Explorer, pavement_psd
+
+
+@pytest.fixture(scope="module")
+def bridge():
+    return paper.bridge()
+
+
+@pytest.fixture
+def explorer(bridge):
+    return Explorer(bridge, progress=False)
+
+
+@pytest.fixture
+def idle(bridge):
+    """An explorer that has not computed anything yet (tests set controls first)."""
+    return Explorer(bridge, progress=False, auto_update=False)
+
+
+def test_layout_controls_and_state(explorer):
+    assert isinstance(explorer.widget, W.Widget)
+    assert {"pavement", "vehicle", "mass", "damping", "stiffness", "speed", "lane_y",
+            "n_samples", "seed", "run_monte_carlo", "run_sweep"} <= set(explorer.controls)
+    assert explorer.tabs.titles == ("Crossing", "Monte Carlo", "Speed sweep")
+    s = explorer.state()
+    assert s["pavement"] == "smooth" and s["vehicle"] == "Vehicle I"
+    assert s["speed"] == paper.SPEED and s["lane_y"] == pytest.approx(paper.LANE_Y, abs=0.05)
+    assert explorer.controls["lane_y"].max == pytest.approx(explorer.bridge.width)
+    # the first crossing is drawn on construction, on the modal model
+    assert explorer.last_crossing.n_modes == 40
+    assert explorer.last_crossing.output_labels == ("node 10", "node 38", "node 59")
+    assert set(explorer.figures) == {"deck", "histories"}
+    assert all(isinstance(f, Figure) for f in explorer.figures.values())
+    assert "DAF at node 10 / 38 / 59" in explorer.daf_text.value
+    assert explorer.last_error is None and explorer.message.value == ""
+    assert explorer.controls["damping"].disabled  # only for the custom oscillator
+    # the Monte Carlo needs a rough pavement
+    assert explorer.run_monte_carlo() is False
+    assert "smooth pavement" in explorer.last_error and explorer.last_monte_carlo is None
+    assert not explorer.controls["run_monte_carlo"].disabled
+    with pytest.raises(KeyError, match="unknown controls"):
+        explorer.set(colour="red")
+
+
+def test_pavement_options_use_the_package_presets():
+    keys = [k for _, k in PAVEMENT_OPTIONS]
+    assert keys[:3] == ["smooth", "paper:normal", "paper:damaged"]
+    assert len(keys) == 1 + 2 + 4 + 8
+    assert pavement_psd("smooth") is None
+    assert pavement_psd("paper:damaged") == paper.pavement("damaged")
+    assert pavement_psd("iso:H").gd0 > pavement_psd("iso:A").gd0
+
+
+def test_damaged_pavement_raises_daf_at_node_10(explorer):
+    smooth = explorer.last_daf.copy()
+    text = explorer.daf_text.value
+    np.testing.assert_array_equal(smooth, explorer.last_smooth_daf)
+    assert explorer.last_crossing.n_samples == 1
+    explorer.controls["pavement"].value = "paper:damaged"
+    assert explorer.last_crossing.n_samples == 2  # smooth + one rough sample, one march
+    np.testing.assert_array_equal(explorer.last_smooth_daf[0] > 0, True)
+    assert explorer.last_daf[0] > 1.5 * smooth[0]
+    assert explorer.daf_text.value != text and "paper: damaged sample #0" in explorer.daf_text.value
+
+
+def test_speed_changes_the_time_grid(explorer):
+    t10 = explorer.last_crossing.t
+    explorer.controls["speed"].value = 20.0
+    t20 = explorer.last_crossing.t
+    assert t20[-1] == pytest.approx(explorer.bridge.length / 20.0)
+    assert t10[-1] == pytest.approx(explorer.bridge.length / 10.0)
+    assert explorer.last_crossing.speed == 20.0
+    # about a second on 2 shared cores (figures not rendered here); generous bound for CI
+    assert explorer.last_update_seconds < 5.0
+
+
+def test_negative_mass_shows_message_and_keeps_last_result(explorer):
+    explorer.controls["vehicle"].value = "custom oscillator"
+    assert not explorer.controls["damping"].disabled
+    good, good_daf = explorer.last_crossing, explorer.last_daf
+    explorer.controls["mass"].value = -100.0
+    assert explorer.last_crossing is good and explorer.last_daf is good_daf
+    assert "mass must be > 0 kg" in explorer.last_error
+    assert "mass must be &gt; 0 kg" in explorer.message.value
+    assert "Traceback" not in explorer.message.value
+    explorer.controls["mass"].value = 2.0e4  # fixing it clears the message
+    assert explorer.last_error is None and explorer.message.value == ""
+    assert explorer.last_crossing is not good
+
+
+def test_other_vehicles(idle):
+    for name in ("moving force", "moving mass", "Vehicle II"):
+        assert idle.set(vehicle=name, pavement="paper:normal")
+        assert idle.last_error is None
+        assert np.all(idle.last_daf > 0.9), name
+        assert idle.controls["mass"].disabled == (name == "Vehicle II")
+
+
+def test_monte_carlo_button_equals_montecarlo_run(idle, bridge):
+    explorer, c = idle, idle.controls
+    explorer.set(pavement="paper:damaged", vehicle="Vehicle II", n_samples=10)
+    single = explorer.last_daf.copy()
+    c["run_monte_carlo"].click()
+    mc = explorer.last_monte_carlo
+    assert mc is not None and mc.daf.shape == (10, 3)
+    direct = montecarlo.run(bridge, paper.VEHICLE_II, paper.pavement("damaged"), n_samples=10,
+                            seed=paper.SEED, speed=paper.SPEED, lane_y=c["lane_y"].value,
+                            nodes=paper.OUTPUT_NODES, n_modes=40, progress=False)
+    np.testing.assert_array_equal(mc.daf, direct.daf)
+    np.testing.assert_array_equal(mc.smooth_daf, explorer.last_smooth_daf)
+    # the rough sample shown is the Monte Carlo's sample 0
+    np.testing.assert_allclose(mc.daf[0], single, rtol=1e-12)
+    assert set(explorer.last_fits) == {0, 1, 2}
+    assert "histogram" in explorer.figures
+    assert "n = 10" in explorer.mc_text.value
+
+
+def test_speed_sweep_button(idle):
+    explorer, c = idle, idle.controls
+    explorer.controls["vehicle"].value = "moving force"
+    c["sweep_speeds"].value = (5.0, 25.0)
+    c["sweep_count"].value = 3
+    c["run_sweep"].click()
+    res = explorer.last_sweep
+    np.testing.assert_allclose(res.speeds, [5.0, 15.0, 25.0])
+    assert res.mean_daf.shape == (3, 3) and res.n_samples == 0
+    assert "sweep" in explorer.figures
+    assert "critical speed" in explorer.sweep_text.value
