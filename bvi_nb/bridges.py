@@ -37,27 +37,12 @@ from numpy.typing import ArrayLike
 
 from . import beam as beam_element
 from . import plate as plate_element
+from .beam import _check_non_negative as _non_negative
+from .beam import _check_positive as _positive
 from .mesh import assemble, free_dof_map, locate, node_number, uniform_lines
 
 #: above this many free dofs the eigenproblem is solved by sparse shift-invert
 DENSE_EIGEN_LIMIT = 4000
-
-
-def _positive(name: str, value: float) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
-    if not np.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return value
-
-
-def _non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not np.isfinite(value) or value < 0.0:
-        raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
-    return value
 
 
 def _count(name: str, value: int) -> int:
