@@ -133,8 +133,37 @@ def _readonly(a: ArrayLike) -> NDArray[np.float64]:
 # --------------------------------------------------------------------------- results
 
 
+class _PositiveDistribution:
+    """``logpdf``, ``pdf`` and ``cdf`` of a distribution of ``x > 0`` defined through
+    ``y = ln x``: subclasses give ``_logpdf_log(y)`` (density per unit ``ln x``) and
+    ``_cdf_log(y)``. Values ``x <= 0`` have density 0 and cdf 0; NaN stays NaN."""
+
+    def logpdf(self, x: ArrayLike) -> Any:
+        """Natural log of the pdf (per unit DAF); ``-inf`` for ``x <= 0``."""
+        x = np.asarray(x, dtype=float)
+        out = np.full(x.shape, -np.inf)
+        pos = x > 0
+        y = np.log(x[pos])
+        out[pos] = self._logpdf_log(y) - y  # Jacobian d(ln x)/dx = 1/x
+        out[np.isnan(x)] = np.nan
+        return _as_output(out)
+
+    def pdf(self, x: ArrayLike) -> Any:
+        """Probability density (per unit DAF); 0 for ``x <= 0``."""
+        return _as_output(np.exp(np.asarray(self.logpdf(x))))
+
+    def cdf(self, x: ArrayLike) -> Any:
+        """Cumulative distribution; 0 for ``x <= 0``."""
+        x = np.asarray(x, dtype=float)
+        out = np.zeros(x.shape)
+        pos = x > 0
+        out[pos] = self._cdf_log(np.log(x[pos]))
+        out[np.isnan(x)] = np.nan
+        return _as_output(out)
+
+
 @dataclass(frozen=True, eq=False)
-class DoubleLogNormal:
+class DoubleLogNormal(_PositiveDistribution):
     r"""Two-component log-normal mixture for the (dimensionless) DAF.
 
     ``pdf(x) = sum_k weight[k] / (x sigma[k] sqrt(2 pi)) exp(-(ln x - mu[k])^2 /
@@ -197,44 +226,14 @@ class DoubleLogNormal:
         object.__setattr__(self, "mu", _readonly(mu))
         object.__setattr__(self, "sigma", _readonly(sigma))
 
-    # -- distribution functions
-    def logpdf(self, x: ArrayLike) -> Any:
-        """Natural log of the pdf; ``-inf`` for ``x <= 0``.
-
-        Parameters
-        ----------
-        x : array_like
-            DAF values (dimensionless).
-
-        Returns
-        -------
-        ndarray or float
-            ``ln f(x)`` with the same shape as ``x``.
-        """
-        x = np.asarray(x, dtype=float)
-        out = np.full(x.shape, -np.inf)
-        pos = x > 0
-        y = np.log(x[pos])
+    # -- distribution functions (logpdf, pdf, cdf from _PositiveDistribution)
+    def _logpdf_log(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Mixture log-density of ``y = ln x`` (per unit of ``ln x``)."""
         with np.errstate(divide="ignore"):
             lw = np.log(self.weight)
         la = lw[0] + _norm_logpdf(y, self.mu[0], self.sigma[0])
         lb = lw[1] + _norm_logpdf(y, self.mu[1], self.sigma[1])
-        out[pos] = np.logaddexp(la, lb) - y
-        out[np.isnan(x)] = np.nan
-        return _as_output(out)
-
-    def pdf(self, x: ArrayLike) -> Any:
-        """Probability density (per unit DAF); 0 for ``x <= 0``."""
-        return _as_output(np.exp(np.asarray(self.logpdf(x))))
-
-    def cdf(self, x: ArrayLike) -> Any:
-        """Cumulative distribution ``sum_k w_k Phi((ln x - mu_k)/sigma_k)``; 0 for ``x <= 0``."""
-        x = np.asarray(x, dtype=float)
-        out = np.zeros(x.shape)
-        pos = x > 0
-        out[pos] = self._cdf_log(np.log(x[pos]))
-        out[np.isnan(x)] = np.nan
-        return _as_output(out)
+        return np.logaddexp(la, lb)
 
     def _cdf_log(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
         """Mixture cdf as a function of ``y = ln x``."""
@@ -305,7 +304,7 @@ class DoubleLogNormal:
 
 
 @dataclass(frozen=True, eq=False)
-class LogNormalFit:
+class LogNormalFit(_PositiveDistribution):
     r"""Single log-normal distribution of the DAF: ``ln x ~ N(mu, sigma^2)``.
 
     ``pdf(x) = exp(-(ln x - mu)^2 / (2 sigma^2)) / (x sigma sqrt(2 pi))`` for ``x > 0``.
@@ -334,28 +333,11 @@ class LogNormalFit:
         if not (math.isfinite(self.mu) and math.isfinite(self.sigma) and self.sigma > 0):
             raise ValueError(f"need finite mu and sigma > 0, got mu={self.mu}, sigma={self.sigma}")
 
-    def logpdf(self, x: ArrayLike) -> Any:
-        """Natural log of the pdf; ``-inf`` for ``x <= 0``."""
-        x = np.asarray(x, dtype=float)
-        out = np.full(x.shape, -np.inf)
-        pos = x > 0
-        y = np.log(x[pos])
-        out[pos] = _norm_logpdf(y, self.mu, self.sigma) - y
-        out[np.isnan(x)] = np.nan
-        return _as_output(out)
+    def _logpdf_log(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        return _norm_logpdf(y, self.mu, self.sigma)
 
-    def pdf(self, x: ArrayLike) -> Any:
-        """Probability density (per unit DAF); 0 for ``x <= 0``."""
-        return _as_output(np.exp(np.asarray(self.logpdf(x))))
-
-    def cdf(self, x: ArrayLike) -> Any:
-        """Cumulative distribution ``Phi((ln x - mu) / sigma)``; 0 for ``x <= 0``."""
-        x = np.asarray(x, dtype=float)
-        out = np.zeros(x.shape)
-        pos = x > 0
-        out[pos] = ndtr((np.log(x[pos]) - self.mu) / self.sigma)
-        out[np.isnan(x)] = np.nan
-        return _as_output(out)
+    def _cdf_log(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        return ndtr((y - self.mu) / self.sigma)
 
     def ppf(self, q: ArrayLike) -> Any:
         """Quantile function ``exp(mu + sigma Phi^-1(q))`` (NaN outside [0, 1])."""
