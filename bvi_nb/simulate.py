@@ -566,7 +566,7 @@ def crossing(
                 load -= veh.weight * n
         return terms, load
 
-    def _add_sample_load(rhs: np.ndarray, step: int) -> None:
+    def add_sample_load(rhs: np.ndarray, step: int) -> None:
         """Add the roughness part of the load to ``rhs`` (n_samples, n_z) in place."""
         for i, place in enumerate(placements):
             veh = place.vehicle
@@ -577,19 +577,6 @@ def crossing(
                 rhs -= (veh.mass * speed**2 * road[2, :, step, i])[:, None] * embed(
                     contact[i, 0, step])
 
-    def sample_load(step: int) -> np.ndarray:
-        """Roughness part of the load, (n_samples, n_z)."""
-        f = np.zeros((n_samples, n_z))
-        for i, place in enumerate(placements):
-            veh = place.vehicle
-            if isinstance(veh, Oscillator):
-                f[:, osc_index[i]] = (veh.damping * speed * road[1, :, step, i]
-                                      + veh.stiffness * road[0, :, step, i])
-            elif isinstance(veh, MovingMass) and np.any(contact[i, 0, step]):
-                f -= (veh.mass * speed**2 * road[2, :, step, i])[:, None] * embed(
-                    contact[i, 0, step])
-        return f
-
     # initial state
     z = np.zeros((n_samples, n_z))
     zd = np.zeros((n_samples, n_z))
@@ -597,11 +584,9 @@ def crossing(
         z[:, osc_index[i]] = road[0, :, 0, i]
         zd[:, osc_index[i]] = speed * road[1, :, 0, i]
     terms, load = operators(0)
-    mass_op = _LowRank(diag_m, *terms["m"])
-    damp_op = _LowRank(diag_c, *terms["c"])
-    stiff_op = _LowRank(diag_k, *terms["k"])
-    rhs = load + sample_load(0) - damp_op.apply(zd) - stiff_op.apply(z)
-    zdd = mass_op.solver()(rhs)
+    rhs = load - _LowRank(diag_c, *terms["c"]).apply(zd) - _LowRank(diag_k, *terms["k"]).apply(z)
+    add_sample_load(rhs, 0)
+    zdd = _LowRank(diag_m, *terms["m"]).solver()(rhs)
 
     displacement = np.empty((n_samples, nt, len(labels)))
     velocity = np.empty_like(displacement) if kinematics else None
@@ -654,7 +639,7 @@ def crossing(
                 coef = (c0 * _LowRank._coef(z, v) + c1 * _LowRank._coef(zd, v)
                         + c2 * _LowRank._coef(zdd, v))
                 _LowRank._add(rhs, coef, u)
-        _add_sample_load(rhs, step)
+        add_sample_load(rhs, step)
         z_new = _LowRank(diag_eff, *terms["eff"]).solver()(rhs)
         # z'' = a0 (z_new - z) - a2 z' - a3 z'';  z' += a6 z''_old + a7 z''_new
         zdd_new = np.subtract(z_new, z)
