@@ -20,9 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from .montecarlo import _run_chunk, _Task
+from .montecarlo import _chunk_tasks, _plan, _run_chunk
 from .roughness import HondaPSD
-from .simulate import crossing, default_dt
 
 __all__ = ["ScalableResponses", "reference_responses", "fit_roughness_level"]
 
@@ -124,16 +123,13 @@ def reference_responses(
     """
     if not isinstance(psd, HondaPSD):
         raise ValueError("reference_responses rescales the coefficient a of a HondaPSD")
-    if dt is None:
-        dt = default_dt(bridge, vehicle, speed=speed, lane_y=lane_y, f_road=psd.f_max)
-    kwargs = dict(speed=float(speed), lane_y=lane_y, dt=float(dt), n_modes=n_modes,
-                  nodes=None if nodes is None else [int(k) for k in nodes], points=None,
-                  approach=0.0)
-    smooth = crossing(bridge, vehicle, **kwargs)
+    vehicle, kwargs, path_length, smooth = _plan(
+        bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=None, dt=dt,
+        n_modes=n_modes, approach=0.0)
     chunk_size = min(n_samples, 500) if chunk_size is None else int(chunk_size)
-    tasks = [_Task(bridge, vehicle, psd, s, min(chunk_size, n_samples - s), int(seed),
-                   float(bridge.length), float(dx), None, kwargs)
-             for s in range(0, n_samples, chunk_size)]
+    tasks = _chunk_tasks(bridge, vehicle, psd, first=0, n_samples=n_samples,
+                         chunk_size=chunk_size, seed=seed, path_length=path_length, dx=dx,
+                         n_terms=None, crossing_kwargs=kwargs)
     if executor is None:
         outputs = [_run_chunk(task) for task in tasks]
     else:

@@ -165,6 +165,39 @@ class _Task:
     crossing_kwargs: dict
 
 
+def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, approach):
+    """Set-up shared by every chunk: time step, crossing arguments, path length, smooth run.
+
+    Returns ``(vehicle, crossing_kwargs, path_length, smooth)``; ``dt`` defaults to
+    :func:`bvi_nb.simulate.default_dt` for the PSD's upper cut-off, so all chunks and the
+    smooth-surface run share one time grid.
+    """
+    if dt is None:
+        dt = default_dt(bridge, vehicle, speed=speed, lane_y=lane_y, f_road=psd.f_max,
+                        approach=approach)
+    if isinstance(vehicle, Placement):
+        vehicle = [vehicle]
+    if isinstance(vehicle, MovingForce | MovingMass | Oscillator):
+        rear = 0.0
+    else:
+        rear = min(_as_placement(v).entry_x for v in vehicle)
+    crossing_kwargs = dict(speed=float(speed), lane_y=lane_y, dt=float(dt), n_modes=n_modes,
+                           nodes=None if nodes is None else [int(k) for k in nodes],
+                           points=None if points is None else [tuple(map(float, p))
+                                                                for p in points],
+                           approach=float(approach))
+    smooth = crossing(bridge, vehicle, **crossing_kwargs)
+    return vehicle, crossing_kwargs, bridge.length + approach - rear, smooth
+
+
+def _chunk_tasks(bridge, vehicle, psd, *, first, n_samples, chunk_size, seed, path_length,
+                 dx, n_terms, crossing_kwargs) -> list[_Task]:
+    """Chunks ``first .. n_samples-1`` of ``chunk_size`` samples (the last may be shorter)."""
+    return [_Task(bridge, vehicle, psd, s, min(chunk_size, n_samples - s), int(seed),
+                  float(path_length), float(dx), n_terms, crossing_kwargs)
+            for s in range(first, n_samples, chunk_size)]
+
+
 def _run_chunk(task: _Task) -> tuple[int, np.ndarray, np.ndarray]:
     """Sample the chunk's profiles and march them together; return histories and DAF."""
     profiles = sample(task.psd, length=task.path_length, dx=task.dx, n_samples=task.count,
@@ -280,23 +313,9 @@ def run(
         raise ValueError(f"seed must be a non-negative int, got {seed!r}")
     if not np.isfinite(speed) or speed <= 0:
         raise ValueError(f"speed must be > 0 m/s, got {speed}")
-    if dt is None:
-        dt = default_dt(bridge, vehicle, speed=speed, lane_y=lane_y, f_road=psd.f_max,
-                        approach=approach)
-    if isinstance(vehicle, Placement):
-        vehicle = [vehicle]
-    if isinstance(vehicle, MovingForce | MovingMass | Oscillator):
-        rear = 0.0
-    else:
-        rear = min(_as_placement(v).entry_x for v in vehicle)
-    path_length = bridge.length + approach - rear
-    crossing_kwargs = dict(speed=float(speed), lane_y=lane_y, dt=float(dt), n_modes=n_modes,
-                           nodes=None if nodes is None else [int(k) for k in nodes],
-                           points=None if points is None else [tuple(map(float, p))
-                                                                for p in points],
-                           approach=float(approach))
-
-    smooth = crossing(bridge, vehicle, **crossing_kwargs)
+    vehicle, crossing_kwargs, path_length, smooth = _plan(
+        bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=points, dt=dt,
+        n_modes=n_modes, approach=approach)
     inputs = {
         "bridge": describe(bridge),
         "vehicle": describe(vehicle),
@@ -324,9 +343,9 @@ def run(
     if ckpt is not None and ckpt.exists():
         done = _resume(ckpt, inputs, acc, daf)
 
-    starts = list(range(done, n_samples, chunk_size))
-    tasks = [_Task(bridge, vehicle, psd, s, min(chunk_size, n_samples - s), int(seed),
-                   path_length, float(dx), n_terms, crossing_kwargs) for s in starts]
+    tasks = _chunk_tasks(bridge, vehicle, psd, first=done, n_samples=n_samples,
+                         chunk_size=chunk_size, seed=seed, path_length=path_length, dx=dx,
+                         n_terms=n_terms, crossing_kwargs=crossing_kwargs)
     bar = _progress_bar(n_samples, progress, "Monte Carlo")
     if bar is not None and done:
         bar.update(done)
