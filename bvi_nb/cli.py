@@ -56,6 +56,7 @@ def _paper(args: argparse.Namespace) -> int:
     import matplotlib.pyplot as plt
 
     from . import fitting, paper, plots, study
+    from .montecarlo import describe
 
     out = Path(args.out)
     existing = [out / name for name in OUTPUT_FILES if (out / name).exists()]
@@ -135,7 +136,7 @@ def _paper(args: argparse.Namespace) -> int:
         "span_m": float(bridge.length),
         "samples": args.samples,
         "seed": args.seed,
-        "pavements": {p: {"preset": presets[p], **_psd_json(paper.pavement(p, presets[p]))}
+        "pavements": {p: {"preset": presets[p], **describe(paper.pavement(p, presets[p]))}
                       for p in paper.PAVEMENTS},
         "n_modes": "full FE" if args.n_modes is None else args.n_modes,
         "executor": args.executor,
@@ -154,12 +155,6 @@ def _paper(args: argparse.Namespace) -> int:
         print(f"wrote {out}/table1.csv, summary.json, {len(figures)} figures and "
               f"cases/*.npz in {summary['seconds_elapsed']:.1f} s")
     return 0
-
-
-def _psd_json(psd) -> dict:
-    from .montecarlo import describe
-
-    return describe(psd)
 
 
 def _save(fig, path: Path) -> Path:

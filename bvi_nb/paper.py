@@ -281,6 +281,16 @@ class Calibration:
         """The case as a :class:`~bvi_nb.montecarlo.MonteCarloResult` (for tables, plots)."""
         return self.responses[vehicle].result(self.a[pavement_name])
 
+    def mean_daf(self, a: dict | None = None) -> dict:
+        """Mean DAF at nodes 10/38/59 per (pavement, vehicle), shape (3,) each.
+
+        ``a`` maps pavement to roughness coefficient; default this calibration's fit (pass
+        another calibration's ``a`` to compare runs at the same levels).
+        """
+        a = self.a if a is None else a
+        return {(p, v): self.responses[v].daf(a[p]).mean(axis=0)
+                for p in PAVEMENTS for v in VEHICLES}
+
     def results(self) -> dict:
         """All four cases, keyed (pavement, vehicle) like :func:`bvi_nb.study.run_study`."""
         return {(p, v): self.result(p, v) for p in PAVEMENTS for v in VEHICLES}
