@@ -292,6 +292,22 @@ class Explorer:
         self.message.value = (f'<span style="{_ERROR_STYLE}">&#9888; {html.escape(text)}</span>'
                               "<br><i>showing the last valid result</i>")
 
+    def _run_button(self, action: str, button, text, progress_out, work):
+        """Run ``work()`` behind ``button`` (disabled meanwhile), its progress shown in
+        ``progress_out``; an exception is reported in ``text`` and the error line and
+        ``None`` returned."""
+        button.disabled = True
+        try:
+            with progress_out:
+                progress_out.clear_output()
+                return work()
+        except Exception as exc:  # reported in the UI
+            self._show_error(action, exc)
+            text.value = f'<span style="{_ERROR_STYLE}">{html.escape(self.last_error)}</span>'
+            return None
+        finally:
+            button.disabled = False
+
     def _clear_error(self) -> None:
         self.last_error = None
         self.message.value = ""
@@ -411,25 +427,19 @@ class Explorer:
     def run_monte_carlo(self) -> bool:
         """Run the Monte Carlo for the current inputs and draw the DAF histograms + fits."""
         s = self.state()
-        button = self.controls["run_monte_carlo"]
-        button.disabled = True
-        try:
-            veh = self.vehicle(s)
-            psd = self.psd(s)
+
+        def work():
+            veh, psd = self.vehicle(s), self.psd(s)
             if psd is None:
                 raise ValueError("the smooth pavement has no randomness: choose a rough one")
             self.mc_text.value = f"running {s['n_samples']} samples ..."
-            with self.mc_progress_out:
-                self.mc_progress_out.clear_output()
-                res = montecarlo.run(self.bridge, veh, psd, progress=self.progress,
-                                     **self.monte_carlo_kwargs(s))
-        except Exception as exc:  # reported in the UI
-            self._show_error("Monte Carlo", exc)
-            self.mc_text.value = (f'<span style="{_ERROR_STYLE}">'
-                                  f"{html.escape(self.last_error)}</span>")
+            return montecarlo.run(self.bridge, veh, psd, progress=self.progress,
+                                  **self.monte_carlo_kwargs(s))
+
+        res = self._run_button("Monte Carlo", self.controls["run_monte_carlo"], self.mc_text,
+                               self.mc_progress_out, work)
+        if res is None:
             return False
-        finally:
-            button.disabled = False
         self.last_monte_carlo = res
         self._clear_error()
         label = _label_of(s["pavement"])
@@ -465,26 +475,19 @@ class Explorer:
     def run_speed_sweep(self) -> bool:
         """Run :func:`bvi_nb.sweep.speed_sweep` for the current vehicle and pavement."""
         s = self.state()
-        button = self.controls["run_sweep"]
-        button.disabled = True
-        try:
-            veh = self.vehicle(s)
-            psd = self.psd(s)
+
+        def work():
+            veh, psd = self.vehicle(s), self.psd(s)
             n = int(self.controls["sweep_samples"].value) if psd is not None else 0
             self.sweep_text.value = "sweeping ..."
-            with self.sweep_progress_out:
-                self.sweep_progress_out.clear_output()
-                res = sweep.speed_sweep(self.bridge, veh, psd, self.sweep_speeds(),
-                                        n_samples=n, seed=s["seed"], n_modes=self.n_modes,
-                                        nodes=self.nodes, lane_y=s["lane_y"], dx=self.dx,
-                                        progress=self.progress)
-        except Exception as exc:  # reported in the UI
-            self._show_error("speed sweep", exc)
-            self.sweep_text.value = (f'<span style="{_ERROR_STYLE}">'
-                                     f"{html.escape(self.last_error)}</span>")
+            return sweep.speed_sweep(self.bridge, veh, psd, self.sweep_speeds(), n_samples=n,
+                                     seed=s["seed"], n_modes=self.n_modes, nodes=self.nodes,
+                                     lane_y=s["lane_y"], dx=self.dx, progress=self.progress)
+
+        res = self._run_button("speed sweep", self.controls["run_sweep"], self.sweep_text,
+                               self.sweep_progress_out, work)
+        if res is None:
             return False
-        finally:
-            button.disabled = False
         self.last_sweep = res
         self._clear_error()
         v, a, d = res.peak(0)
