@@ -27,6 +27,7 @@ Conventions
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,6 +64,136 @@ def _damping_ratio(name: str, value: float) -> float:
     if not np.isfinite(value) or not (0.0 <= value < 1.0):
         raise ValueError(f"{name} must lie in [0, 1), got {value!r}")
     return value
+
+
+# ---------------------------------------------------------------------- damping laws
+def _checked_ratios(values, name: str) -> np.ndarray:
+    """Damping ratios as a float array, each finite and >= 0 (overdamped modes, ratio >= 1,
+    are legitimate: stiffness-proportional damping gives them to the high modes)."""
+    if isinstance(values, bool | str | bytes):
+        raise ValueError(f"{name}: damping ratios must be numbers, got {values!r}")
+    try:
+        out = np.atleast_1d(np.asarray(values, dtype=float))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: damping ratios must be numbers, got {values!r}") from exc
+    if out.ndim != 1 or out.size == 0:
+        raise ValueError(f"{name}: need a non-empty 1-D sequence of damping ratios")
+    if not np.all(np.isfinite(out)) or np.any(out < 0.0):
+        raise ValueError(f"{name}: every damping ratio must be finite and >= 0, got {out}")
+    return out
+
+
+@dataclass(frozen=True)
+class RayleighDamping:
+    """Rayleigh damping ``C = alpha M + beta K`` and its modal ratios.
+
+    Called with natural frequencies ``f`` [Hz] it returns the ratios
+    ``xi(f) = alpha / (2 omega) + beta omega / 2`` with ``omega = 2 pi f``.
+
+    Parameters
+    ----------
+    alpha : float
+        Mass-proportional coefficient [1/s], >= 0.
+    beta : float
+        Stiffness-proportional coefficient [s], >= 0.
+    """
+
+    alpha: float
+    beta: float
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "beta"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not np.isfinite(value) or value < 0:
+                raise ValueError(f"Rayleigh {name} must be a finite number >= 0, got {value!r}")
+        object.__setattr__(self, "alpha", float(self.alpha))
+        object.__setattr__(self, "beta", float(self.beta))
+
+    def __call__(self, frequency_hz) -> np.ndarray:
+        omega = 2.0 * np.pi * np.asarray(frequency_hz, dtype=float)
+        with np.errstate(divide="ignore"):
+            return self.alpha / (2.0 * omega) + self.beta * omega / 2.0
+
+
+#: No damping (a :class:`RayleighDamping` with both coefficients zero).
+UNDAMPED = RayleighDamping(0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ModalDamping:
+    """Classical damping given as one ratio per mode.
+
+    Parameters
+    ----------
+    ratios : tuple of float
+        Damping ratio [-] of modes ``1, 2, ...`` (``ratios[n - 1]`` for mode ``n``).
+    """
+
+    ratios: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ratios", tuple(float(r) for r in _checked_ratios(
+            self.ratios, "ModalDamping")))
+
+    def __call__(self, frequency_hz) -> np.ndarray:
+        f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+        if f.size > len(self.ratios):
+            raise ValueError(f"ModalDamping has {len(self.ratios)} ratios, {f.size} requested")
+        return np.asarray(self.ratios[: f.size])
+
+
+def rayleigh_ratios(f1: float, f2: float, xi1: float, xi2: float) -> RayleighDamping:
+    """Rayleigh damping with ratio ``xi1`` at ``f1`` [Hz] and ``xi2`` at ``f2`` [Hz].
+
+    Solves ``xi_r = alpha / (2 omega_r) + beta omega_r / 2`` (``omega_r = 2 pi f_r``);
+    for equal ratios ``xi``: ``alpha = 2 xi w1 w2/(w1 + w2)``, ``beta = 2 xi/(w1 + w2)``.
+    ``f2 = inf`` gives the limit of an ever higher second frequency: mass-proportional
+    damping ``alpha = 2 xi1 omega_1``, ``beta = 0`` (``xi(f) = xi1 f1 / f``).
+
+    Parameters
+    ----------
+    f1, f2 : float
+        Frequencies [Hz], ``0 < f1 < f2 <= inf``.
+    xi1, xi2 : float
+        Damping ratios [-] at ``f1`` and ``f2``, in [0, 1).
+
+    Returns
+    -------
+    RayleighDamping
+        A callable ``xi(f)`` of frequency [Hz] for :meth:`Bridge.with_damping`.
+    """
+    for name, value in (("f1", f1), ("f2", f2)):
+        if isinstance(value, bool) or not (float(value) > 0):
+            raise ValueError(f"{name} must be a frequency > 0 Hz, got {value!r}")
+    if not np.isfinite(f1):
+        raise ValueError(f"f1 must be finite, got {f1!r}")
+    if not f2 > f1:
+        raise ValueError(f"f2 must exceed f1 (got f1={f1!r} Hz, f2={f2!r} Hz)")
+    xi1 = _damping_ratio("xi1", xi1)
+    xi2 = _damping_ratio("xi2", xi2)
+    if np.isinf(f2):
+        return RayleighDamping(2.0 * xi1 * 2.0 * np.pi * float(f1), 0.0)
+    alpha, beta = rayleigh_coefficients(2 * np.pi * float(f1), 2 * np.pi * float(f2), xi1, xi2)
+    return RayleighDamping(alpha, beta)
+
+
+def mass_proportional(ratio: float, frequency_hz: float) -> RayleighDamping:
+    """Mass-proportional damping ``C = alpha M`` with ``ratio`` [-] at ``frequency_hz`` [Hz].
+
+    ``xi(f) = ratio * frequency_hz / f``.
+    """
+    ratio = _damping_ratio("ratio", ratio)
+    f = _positive("frequency_hz", frequency_hz)
+    return RayleighDamping(2.0 * ratio * 2.0 * np.pi * f, 0.0)
+
+
+def stiffness_proportional(ratio: float, frequency_hz: float) -> RayleighDamping:
+    """Stiffness-proportional damping ``C = beta K`` with ``ratio`` [-] at ``frequency_hz``
+    [Hz]: ``xi(f) = ratio * f / frequency_hz``."""
+    ratio = _damping_ratio("ratio", ratio)
+    f = _positive("frequency_hz", frequency_hz)
+    return RayleighDamping(0.0, 2.0 * ratio / (2.0 * np.pi * f))
+
 
 
 @dataclass(frozen=True)
@@ -179,8 +310,10 @@ class Bridge:
         Deck width [m] (0.0 for a beam bridge); the deck spans ``0 <= y <= width``.
     mass, stiffness : scipy.sparse.csr_matrix
         (n_dof, n_dof) mass [kg, kg m, kg m^2] and stiffness [N/m, N, N m] matrices.
-    rayleigh : tuple of float
-        ``(alpha [1/s], beta [s])`` with ``C = alpha M + beta K``.
+    damping_law : RayleighDamping, ModalDamping or callable
+        Modal damping ratio of every mode [-]: a :class:`RayleighDamping`
+        (``C = alpha M + beta K``), a :class:`ModalDamping` (one ratio per mode) or any
+        callable of the natural frequency [Hz]. All are diagonal in the modal basis.
     kind : str
         ``"beam"``, ``"plate"`` or ``"slab_girder"``.
     x_nodes, y_nodes : numpy.ndarray
@@ -197,7 +330,7 @@ class Bridge:
     width: float
     mass: sp.csr_matrix
     stiffness: sp.csr_matrix
-    rayleigh: tuple[float, float]
+    damping_law: object
     kind: str
     x_nodes: np.ndarray
     y_nodes: np.ndarray
@@ -233,10 +366,28 @@ class Bridge:
         return int(self.dof_map.shape[1])
 
     @property
+    def rayleigh(self) -> tuple[float, float] | None:
+        """``(alpha [1/s], beta [s])`` of ``C = alpha M + beta K``; None if the damping is
+        not of Rayleigh form (per-mode ratios or another callable)."""
+        law = self.damping_law
+        if isinstance(law, RayleighDamping):
+            return (law.alpha, law.beta)
+        return None
+
+    @property
     def damping(self) -> sp.csr_matrix:
-        """Rayleigh damping matrix ``C = alpha M + beta K`` [N s/m ...]."""
-        alpha, beta = self.rayleigh
-        return (alpha * self.mass + beta * self.stiffness).tocsr()
+        """Damping matrix ``C`` [N s/m, N s, N m s] over the free dofs.
+
+        Rayleigh damping gives the sparse ``alpha M + beta K``. Any other law gives the
+        dense ``C = M Phi diag(2 xi_n omega_n) Phi^T M`` of all modes (classical damping,
+        diagonal in the modal basis), returned as a sparse matrix.
+        """
+        if self.rayleigh is not None:
+            alpha, beta = self.rayleigh
+            return (alpha * self.mass + beta * self.stiffness).tocsr()
+        phi = self.modes()
+        m_phi = self.mass @ phi
+        return sp.csr_matrix((m_phi * self.modal_damping()) @ m_phi.T)
 
     # ------------------------------------------------------------------ eigen
     def _eigen(self, n: int | None) -> tuple[np.ndarray, np.ndarray]:
@@ -276,10 +427,56 @@ class Bridge:
         return phi
 
     def damping_ratios(self, n: int | None = None) -> np.ndarray:
-        """Modal Rayleigh damping ratios ``alpha/(2 omega) + beta omega / 2`` [-]."""
+        """Modal damping ratios ``xi_n`` [-] of the first ``n`` modes (all if None).
+
+        Whatever the damping law: Rayleigh ``alpha/(2 omega) + beta omega/2``, per-mode
+        ratios, or a callable of frequency [Hz].
+        """
+        frequencies = self.frequencies(n)
+        law = self.damping_law
+        if isinstance(law, ModalDamping):
+            if frequencies.size > len(law.ratios):
+                raise ValueError(
+                    f"the damping ratios cover {len(law.ratios)} modes but {frequencies.size} "
+                    "are needed (n_modes=None uses all of them): give one ratio per mode or "
+                    "a callable of frequency")
+            return np.asarray(law.ratios[: frequencies.size], dtype=float)
+        return _checked_ratios(law(frequencies), "damping law")
+
+    def modal_damping(self, n: int | None = None) -> np.ndarray:
+        """Diagonal of the modal damping matrix ``2 xi_n omega_n`` [1/s], first ``n`` modes.
+
+        For Rayleigh damping this is ``alpha + beta omega_n^2`` evaluated as such.
+        """
         omega = 2.0 * np.pi * self.frequencies(n)
-        alpha, beta = self.rayleigh
-        return alpha / (2.0 * omega) + beta * omega / 2.0
+        if self.rayleigh is not None:
+            alpha, beta = self.rayleigh
+            return alpha + beta * omega**2
+        return 2.0 * self.damping_ratios(n) * omega
+
+    def with_damping(self, ratios) -> Bridge:
+        """A copy of this bridge with classical (modal) damping.
+
+        Parameters
+        ----------
+        ratios : array_like or callable
+            Damping ratio [-] of each mode: ``ratios[n - 1]`` for mode ``n`` (an array,
+            at least as long as the number of modes a crossing uses), or ``ratios(f_n)`` for
+            a callable of the natural frequency ``f_n`` [Hz] (vectorised over an array).
+            :func:`rayleigh_ratios` and :class:`RayleighDamping` give Rayleigh damping
+            (kept in Rayleigh form, so :attr:`rayleigh` is set).
+
+        Returns
+        -------
+        Bridge
+            Same mass, stiffness and mesh; modes and frequencies are shared (cached).
+        """
+        if callable(ratios):
+            law = ratios
+            _checked_ratios(law(self.frequencies(min(self.n_dof, 20))), "ratios")
+        else:
+            law = ModalDamping(tuple(_checked_ratios(ratios, "ratios")))
+        return dataclasses.replace(self, damping_law=law, _cache=self._cache)
 
     # ------------------------------------------------------------------ nodes
     def _node_index(self, k: int) -> int:
@@ -421,7 +618,7 @@ def rayleigh_coefficients(
 
 
 def _with_rayleigh(model: Bridge, ratios: tuple[float, float], modes: tuple[int, int]) -> Bridge:
-    """Copy of ``model`` with Rayleigh damping fitted to two modal ratios."""
+    """Copy of ``model`` with Rayleigh damping fitted to two modal ratios at two mode numbers."""
     r1 = _damping_ratio("damping ratio", ratios[0])
     r2 = _damping_ratio("damping ratio", ratios[1])
     m1, m2 = (_count("damping mode", m) for m in modes)
@@ -430,21 +627,8 @@ def _with_rayleigh(model: Bridge, ratios: tuple[float, float], modes: tuple[int,
     if r1 == 0.0 and r2 == 0.0:
         return model
     omega = 2.0 * np.pi * model.frequencies(max(m1, m2))
-    rayleigh = rayleigh_coefficients(omega[m1 - 1], omega[m2 - 1], r1, r2)
-    return Bridge(
-        length=model.length,
-        width=model.width,
-        mass=model.mass,
-        stiffness=model.stiffness,
-        rayleigh=rayleigh,
-        kind=model.kind,
-        x_nodes=model.x_nodes,
-        y_nodes=model.y_nodes,
-        dof_map=model.dof_map,
-        girder_lines=model.girder_lines,
-        cross_beam_lines=model.cross_beam_lines,
-        _cache=model._cache,
-    )
+    alpha, beta = rayleigh_coefficients(omega[m1 - 1], omega[m2 - 1], r1, r2)
+    return model.with_damping(RayleighDamping(alpha, beta))
 
 
 def _reduce(matrix: sp.csr_matrix, free: np.ndarray) -> sp.csr_matrix:
@@ -504,7 +688,7 @@ def beam(
         width=0.0,
         mass=_reduce(m_full, free),
         stiffness=_reduce(k_full, free),
-        rayleigh=(0.0, 0.0),
+        damping_law=UNDAMPED,
         kind="beam",
         x_nodes=x_nodes,
         y_nodes=np.zeros(1),
@@ -600,7 +784,7 @@ def _deck(
         width=float(y_nodes[-1]),
         mass=_reduce(m_full, free),
         stiffness=_reduce(k_full, free),
-        rayleigh=(0.0, 0.0),
+        damping_law=UNDAMPED,
         kind=kind,
         x_nodes=np.asarray(x_nodes, dtype=float),
         y_nodes=np.asarray(y_nodes, dtype=float),

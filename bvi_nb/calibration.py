@@ -114,18 +114,20 @@ def reference_responses(
     chunk_size: int | None = None,
     executor: Executor | None = None,
     dx: float = 0.05,
+    approach: float = 0.0,
 ) -> ScalableResponses:
     """Run the samples of a Monte Carlo study once and keep every response history.
 
     Same samples, chunks and solver as :func:`bvi_nb.montecarlo.run` with the same
     arguments (so ``daf(psd.a)`` equals that run's DAF), but keeps the histories
     (``n_samples x nt x n_outputs`` floats: ~42 MB for the paper's 1000 samples).
+    ``approach`` [m] is the rough approach before the bridge (as in :func:`montecarlo.run`).
     """
     if not isinstance(psd, HondaPSD):
         raise ValueError("reference_responses rescales the coefficient a of a HondaPSD")
     vehicle, kwargs, path_length, smooth = _plan(
         bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=None, dt=dt,
-        n_modes=n_modes, approach=0.0)
+        n_modes=n_modes, approach=approach)
     chunk_size = min(n_samples, 500) if chunk_size is None else int(chunk_size)
     tasks = _chunk_tasks(bridge, vehicle, psd, first=0, n_samples=n_samples,
                          chunk_size=chunk_size, seed=seed, path_length=path_length, dx=dx,

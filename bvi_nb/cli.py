@@ -68,7 +68,7 @@ def _paper(args: argparse.Namespace) -> int:
     cases_dir = out / "cases"
     cases_dir.mkdir(exist_ok=True)
     workers = args.workers or os.cpu_count() or 1
-    presets = {"normal": args.normal, "damaged": args.damaged}
+    presets = {"normal": args.normal or args.preset, "damaged": args.damaged or args.preset}
     for name, preset in presets.items():
         try:
             paper.pavement(name, preset)
@@ -76,7 +76,7 @@ def _paper(args: argparse.Namespace) -> int:
             print(f"error: --{name} {preset!r}: {err}", file=sys.stderr)
             return 2
     started = time.perf_counter()
-    bridge = paper.bridge()
+    bridge = paper.bridge(damping=args.preset)
     results = {}
     with _executor(args.executor, workers) as executor:
         chunk = args.chunk_size
@@ -133,6 +133,8 @@ def _paper(args: argparse.Namespace) -> int:
 
     summary = {
         "first_frequency_hz": float(bridge.frequencies(1)[0]),
+        "preset": args.preset,
+        "bridge": describe(bridge),
         "span_m": float(bridge.length),
         "samples": args.samples,
         "seed": args.seed,
@@ -154,6 +156,33 @@ def _paper(args: argparse.Namespace) -> int:
         print(study.format_table1(rows))
         print(f"wrote {out}/table1.csv, summary.json, {len(figures)} figures and "
               f"cases/*.npz in {summary['seconds_elapsed']:.1f} s")
+    return 0
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    """``bvi-nb calibrate``: rerun the joint fit behind ``paper.PRESETS`` to a JSON record."""
+    from . import paper
+
+    out = Path(args.out)
+    if out.exists() and not args.overwrite:
+        print(f"error: {out} exists; pass --overwrite to replace it", file=sys.stderr)
+        return 2
+    started = time.perf_counter()
+    with _executor(args.executor, args.workers or os.cpu_count() or 1) as executor:
+        result = paper.calibrate(n_samples=args.samples, seed=args.seed, n_modes=args.n_modes,
+                                 executor=executor)
+    record = result.to_dict()
+    record["n_modes"] = "full FE" if args.n_modes is None else args.n_modes
+    record["seconds_elapsed"] = round(time.perf_counter() - started, 1)
+    record["command"] = (f"bvi-nb calibrate --samples {args.samples} --seed {args.seed}"
+                         + ("" if args.n_modes is None else f" --n-modes {args.n_modes}"))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(record, indent=1) + "\n")
+    os.replace(tmp, out)
+    if not args.quiet:
+        print(f"f2 = {result.f2_hz:.4g} Hz, a = {result.a}; wrote {out} in "
+              f"{record['seconds_elapsed']} s")
     return 0
 
 
@@ -193,15 +222,36 @@ def build_parser() -> argparse.ArgumentParser:
                    help="samples per batched time march (default: spread over workers)")
     p.add_argument("--n-modes", type=int, default=None,
                    help="bridge modes retained (default: all, the full FE model)")
+    p.add_argument("--preset", choices=("calibrated", "literal"), default="calibrated",
+                   help="the paper's unknowns (bridge damping and pavement levels): "
+                        "'calibrated' (default: Rayleigh 2%% at 3.45 Hz and the fitted f2, "
+                        "pavements fitted jointly) or 'literal' (Rayleigh 2%% in modes 1 and "
+                        "2, pavements fitted at that damping); see bvi_nb.paper.PRESETS")
     for name, honda_name in (("normal", "ordinary"), ("damaged", "damaged")):
-        p.add_argument(f"--{name}", default="calibrated", metavar="PRESET",
-                       help=f"roughness of the paper's {name} pavement: 'calibrated' (default, "
-                            "fitted to the paper's Table 1), 'honda' (uncalibrated Honda "
+        p.add_argument(f"--{name}", default=None, metavar="PRESET",
+                       help=f"roughness of the paper's {name} pavement (default: --preset's): "
+                            "'calibrated' or 'literal' (fitted to the paper's Table 1), "
+                            "'honda' (uncalibrated Honda "
                             f"'{honda_name}'), a Honda condition ('very good', 'good', "
                             "'ordinary', 'damaged') or an ISO 8608 class A-H")
     p.add_argument("--overwrite", action="store_true",
                    help="replace results of an earlier run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bars or table")
+
+    c = sub.add_parser(
+        "calibrate", help="refit the paper's unknowns (damping f2, pavement levels) to Table 1",
+        description="Joint least-squares fit of the second Rayleigh frequency f2 and the two "
+                    "pavements' roughness coefficients to the paper's Table 1 "
+                    "(bvi_nb.paper.calibrate); writes the profile over f2 as JSON.")
+    c.add_argument("--samples", type=int, default=1000, help="samples per run (default 1000)")
+    c.add_argument("--seed", type=int, default=None, help="root seed (default paper.SEED)")
+    c.add_argument("--n-modes", type=int, default=None, help="modes (default: full FE model)")
+    c.add_argument("--executor", choices=("processes", "none"), default="processes",
+                   help="a local process pool (default) or this process")
+    c.add_argument("--workers", type=int, default=None, help="worker processes (default: CPUs)")
+    c.add_argument("--out", default="calibration.json", help="output JSON file")
+    c.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    c.add_argument("--quiet", action="store_true", help="no summary line")
     return parser
 
 
@@ -217,6 +267,15 @@ def main(argv: list[str] | None = None) -> int:
             print("error: --samples must be >= 1", file=sys.stderr)
             return 2
         return _paper(args)
+    if args.command == "calibrate":
+        from . import paper
+
+        if args.seed is None:
+            args.seed = paper.SEED
+        if args.samples < 2:
+            print("error: --samples must be >= 2", file=sys.stderr)
+            return 2
+        return _calibrate(args)
     return 2  # pragma: no cover
 
 

@@ -55,6 +55,7 @@ __all__ = [
     "fit_double_lognormal",
     "fit_lognormal",
     "compare_fits",
+    "ks_critical_value",
 ]
 
 #: Minimum number of samples for :func:`fit_double_lognormal` (and :func:`compare_fits`).
@@ -733,3 +734,56 @@ def compare_fits(samples: ArrayLike, **mixture_options: Any) -> FitComparison:
         rows.append(_row(MODEL_NAMES[3], 2, x, stats.gumbel_r(*stats.gumbel_r.fit(x))))
         rows.append(_row(MODEL_NAMES[4], 3, x, _fit_gev(x)))
     return FitComparison(tuple(rows))
+
+
+def ks_critical_value(
+    fit: DoubleLogNormal,
+    n_samples: int,
+    *,
+    level: float = 0.05,
+    n_bootstrap: int = 40,
+    seed: int = 0,
+    **fit_options: Any,
+) -> tuple[float, float]:
+    """Critical value of the KS statistic of a double log-normal fitted to the same data.
+
+    With parameters estimated from the sample, the tabulated ``1.36/sqrt(n)`` is far too
+    lenient (Lilliefors 1967). The parametric bootstrap draws ``n_bootstrap`` samples of
+    size ``n_samples`` from ``fit``, refits each with :func:`fit_double_lognormal` and
+    returns the ``1 - level`` quantile of their KS statistics, with its standard error (a
+    nonparametric bootstrap of that quantile over the ``n_bootstrap`` statistics).
+
+    Parameters
+    ----------
+    fit : DoubleLogNormal
+        The fitted mixture (the null hypothesis).
+    n_samples : int
+        Size of the data the fit came from.
+    level : float
+        Significance level, in (0, 0.5).
+    n_bootstrap : int
+        Parametric bootstrap replicates (each one EM fit), >= 10.
+    seed : int
+        Root seed; replicate ``j`` uses child ``j`` of ``SeedSequence(seed)``.
+    **fit_options
+        Passed to :func:`fit_double_lognormal` (e.g. ``n_starts=3``).
+
+    Returns
+    -------
+    critical : float
+        Estimated critical value [-].
+    standard_error : float
+        Its Monte Carlo standard error [-].
+    """
+    if isinstance(n_bootstrap, bool) or int(n_bootstrap) != n_bootstrap or n_bootstrap < 10:
+        raise ValueError(f"n_bootstrap must be an integer >= 10, got {n_bootstrap!r}")
+    if not 0.0 < level < 0.5:
+        raise ValueError(f"level must lie in (0, 0.5), got {level!r}")
+    children = np.random.SeedSequence(seed).spawn(int(n_bootstrap))
+    draws = [fit.rvs(int(n_samples), seed=np.random.default_rng(c)) for c in children]
+    stats_ks = np.array([fit_double_lognormal(x, **fit_options).ks for x in draws])
+    critical = float(np.quantile(stats_ks, 1.0 - level))
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 1]))
+    resampled = np.quantile(stats_ks[rng.integers(0, stats_ks.size, (200, stats_ks.size))],
+                            1.0 - level, axis=1)
+    return critical, float(np.std(resampled, ddof=1))

@@ -123,12 +123,23 @@ def describe(obj) -> dict:
         return {"type": type(obj).__name__, "kind": getattr(obj, "kind", None),
                 "length": float(obj.length), "width": float(obj.width),
                 "n_dof": int(obj.n_dof), "first_frequency_hz": float(obj.frequencies(1)[0]),
-                "rayleigh": [float(v) for v in obj.rayleigh]}
+                "damping": _describe_damping(obj)}
     if dataclasses.is_dataclass(obj):
         params = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
         params = {k: v for k, v in params.items() if v is None or np.isscalar(v)}
         return {"type": type(obj).__name__, **_jsonable(params)}
     return {"type": type(obj).__name__, "repr": repr(obj)}
+
+
+def _describe_damping(bridge) -> dict:
+    """The damping law's type and parameters, and the ratios of the first modes."""
+    law = bridge.damping_law
+    out = {"law": type(law).__name__}
+    if bridge.rayleigh is not None:
+        out["rayleigh"] = [float(v) for v in bridge.rayleigh]
+    n = min(bridge.n_dof, 20)
+    out["ratios_first_modes"] = [float(r) for r in bridge.damping_ratios(n)]
+    return out
 
 
 def _jsonable(d: dict) -> dict:

@@ -13,7 +13,8 @@ from scipy.signal import savgol_filter
 
 from . import fitting, paper
 
-__all__ = ["check_claims", "format_claims", "oscillation_index", "convergence"]
+__all__ = ["check_claims", "format_claims", "oscillation_index", "convergence", "verdict",
+           "THRESHOLDS"]
 
 
 def oscillation_index(t: np.ndarray, history: np.ndarray, scale: float,
@@ -50,8 +51,50 @@ def _thirds(res, o):
             oscillation_index(res.t[last], res.std[last, o], peak))
 
 
-def check_claims(results: dict, first_frequency_hz: float | None = None) -> list[dict]:
-    """Check every claim of the paper on the four cases.
+#: Thresholds of the claims, written from the paper's wording before computing anything.
+THRESHOLDS = {
+    "sd_ratio": 1.0,          # "responses for damaged pavement are larger": ratio > 1
+    "oscillation_drop": 0.0,  # "initially oscillatory and become smoother later": drop > 0
+    "spread_ratio": 1.0,      # "DAF's for damaged pavement have a wider distribution"
+    "ks_over_critical": 1.0,  # "described well": KS below its bootstrap critical value
+    "aic_tie": 2.0,           # AIC differences below 2 are ties (Burnham & Anderson)
+    "v2_mean_max": 1.25,      # "smaller means (less than 1.25)"
+    "v2_spread_max": 0.05,    # "almost the same everywhere": node means within 0.05
+    "v1_end_ratio": 1.5,      # "much larger near the ends": ends / midspan > 1.5
+    "smooth_equal": 0.01,     # "should be the same as DAF's without roughness": |diff| < 0.01
+    "f1_rel": 0.005,          # 3.45 Hz within 0.5 %
+    "code_range": (1.08, 1.8),  # "the DAF ranges from 1.08 to 1.8"
+}
+
+
+def verdict(statistic: float, threshold: float, standard_error: float) -> str:
+    """"holds" if ``statistic > threshold`` by more than 2 standard errors, "does not hold"
+    if below it by more than 2 SE, otherwise "undecidable" (Monte Carlo error decides)."""
+    margin = statistic - threshold
+    if margin > 2.0 * standard_error:
+        return "holds"
+    if margin < -2.0 * standard_error:
+        return "does not hold"
+    return "undecidable"
+
+
+def _bootstrap(values_fn, daf_by_case: dict, index: np.ndarray) -> float:
+    """Bootstrap SE of ``values_fn(resampled DAFs)`` (same sample indices for every case)."""
+    draws = [values_fn({c: d[i] for c, d in daf_by_case.items()}) for i in index]
+    return float(np.std(draws, ddof=1))
+
+
+def check_claims(results: dict, first_frequency_hz: float | None = None, *,
+                 independent: dict | None = None, n_bootstrap: int = 200,
+                 ks_bootstrap: int = 40, seed: int = 0) -> list[dict]:
+    """Decide every claim of the paper on the four cases, with its Monte Carlo error.
+
+    Each claim's statistic is compared with a threshold written from the paper's wording
+    (:data:`THRESHOLDS`); a statistic within 2 standard errors of its threshold is
+    "undecidable" (:func:`verdict`). Standard errors are a bootstrap over samples
+    (``n_bootstrap`` resamples, the same indices for every case), or the Gaussian
+    ``sigma / sqrt(2 (n - 1))`` for a sample standard deviation. The KS goodness of fit uses a
+    parametric-bootstrap critical value (:func:`bvi_nb.fitting.ks_critical_value`).
 
     Parameters
     ----------
@@ -60,136 +103,213 @@ def check_claims(results: dict, first_frequency_hz: float | None = None) -> list
         vehicles "I", "II", outputs at nodes 10, 38, 59.
     first_frequency_hz : float, optional
         Our bridge's first natural frequency [Hz] (default: the paper bridge's).
+    independent : dict, optional
+        ``{("damaged", vehicle): MonteCarloResult}`` run with another seed. With common
+        random numbers and the same PSD shape, the damaged samples are the normal ones
+        scaled, so "damaged SD > normal SD" holds by construction; these results decide it
+        with independent samples.
+    n_bootstrap, ks_bootstrap : int
+        Bootstrap resamples for the standard errors and for the KS critical values.
+    seed : int
+        Seed of the bootstrap indices.
 
     Returns
     -------
     list of dict
-        Keys ``claim``, ``reading`` (how we quantified it), ``numbers`` (text), ``holds``.
+        Keys ``claim``, ``reading``, ``numbers``, ``statistic``, ``threshold``, ``se``,
+        ``verdict`` ("holds", "does not hold", "undecidable") and ``holds`` (True, False or
+        None for undecidable).
     """
     rows = []
-    nodes = paper.OUTPUT_NODES
+    n = len(next(iter(results.values())).daf)
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 11]))
+    index = rng.integers(0, n, size=(n_bootstrap, n))
+    dafs = {case: res.daf for case, res in results.items()}
 
-    def row(claim, reading, numbers, holds):
+    def row(claim, reading, numbers, statistic, threshold, se):
+        v = verdict(statistic, threshold, se)
         rows.append({"claim": claim, "reading": reading, "numbers": numbers,
-                     "holds": bool(holds)})
+                     "statistic": float(statistic), "threshold": float(threshold),
+                     "se": float(se), "verdict": v,
+                     "holds": {"holds": True, "does not hold": False}.get(v)})
 
-    # 1. SD larger on damaged pavement
-    ratios = {v: [results[("damaged", v)].std[:, o].max() / results[("normal", v)].std[:, o].max()
-                  for o in range(3)] for v in paper.VEHICLES}
-    row("SD of displacement larger for damaged than normal pavement (Figs 3-4)",
-        "peak SD damaged / normal > 1 at every node, both vehicles",
-        "; ".join(f"V{v}: " + ", ".join(f"{r:.2f}" for r in ratios[v]) for v in ratios),
-        all(r > 1 for v in ratios for r in ratios[v]))
+    _claims_sd(results, independent, row)
+    _claims_oscillation(results, row)
+    _claims_spread(dafs, index, row)
+    _claims_fit(results, ks_bootstrap, seed, row)
+    _claims_means(results, dafs, index, row)
+    _claims_smooth_and_code(results, dafs, index, first_frequency_hz, row)
+    return rows
 
-    # 2. Vehicle I SD oscillatory at first, smoother later; Vehicle II smooth and lower
+
+def _sd_ratio(damaged, normal) -> tuple[float, float]:
+    """Smallest peak-SD ratio over the nodes and its Gaussian SE."""
+    ratios, ses = [], []
+    for o in range(3):
+        r = damaged.std[:, o].max() / normal.std[:, o].max()
+        ratios.append(r)
+        ses.append(r * np.sqrt(1 / (2 * (damaged.n_samples - 1))
+                               + 1 / (2 * (normal.n_samples - 1))))
+    k = int(np.argmin(ratios))
+    return float(ratios[k]), float(ses[k])
+
+
+def _claims_sd(results, independent, row) -> None:
+    t = THRESHOLDS["sd_ratio"]
+    for label, source in (("common random numbers", results), ("independent seeds", independent)):
+        if source is None:
+            continue
+        pairs = {v: _sd_ratio(source[("damaged", v)], results[("normal", v)])
+                 for v in paper.VEHICLES}
+        worst = min(pairs, key=lambda v: pairs[v][0])
+        note = (" -- holds by construction: the damaged samples are the normal ones scaled"
+                if source is results else "")
+        row(f"SD of displacement larger for damaged than normal pavement ({label})",
+            "smallest peak-SD ratio damaged / normal over nodes and vehicles > 1" + note,
+            "; ".join(f"V{v}: {r:.2f} +- {s:.2f}" for v, (r, s) in pairs.items()),
+            pairs[worst][0], t, pairs[worst][1])
+
+
+def _claims_oscillation(results, row) -> None:
     early_late = {v: [_thirds(results[("damaged", v)], o) for o in range(3)]
                   for v in paper.VEHICLES}
-    text = "; ".join(f"V{v} " + ", ".join(f"{a:.3f}->{b:.3f}" for a, b in early_late[v])
-                     for v in early_late)
-    v1_calmer_later = all(a > b for a, b in early_late["I"])
+    n = results[("damaged", "I")].n_samples
+    noise = 1 / np.sqrt(2 * (n - 1))  # relative SE of a sample SD: bound on index noise
+    drops = [a - b for a, b in early_late["I"]]
     row("Vehicle I: SD histories oscillatory at first, smoother later",
-        "oscillation index of the damaged-pavement SD (RMS deviation from a 0.25 s "
-        "quadratic trend / peak SD), first third -> last third of the crossing; holds if "
-        "it falls at every node. Monte Carlo noise alone gives about 1/sqrt(2n) = "
-        f"{1 / np.sqrt(2 * len(results[('damaged', 'I')].daf)):.3f}",
-        text.split("; ")[0], v1_calmer_later)
-    v2_smoother = all(early_late["II"][o][0] < early_late["I"][o][0] for o in range(3))
-    v2_lower = all(results[(p, "II")].std[:, o].max() < results[(p, "I")].std[:, o].max()
-                   for p in paper.PAVEMENTS for o in range(3))
+        "oscillation index (RMS deviation of the damaged-pavement SD from a 0.25 s "
+        "quadratic trend / peak SD), first third minus last third, smallest over nodes > 0; "
+        f"SE from sampling noise <= sqrt(2)/sqrt(2(n-1)) = {np.sqrt(2) * noise:.3f}",
+        ", ".join(f"{a:.3f}->{b:.3f}" for a, b in early_late["I"]),
+        min(drops), THRESHOLDS["oscillation_drop"], np.sqrt(2) * noise)
+    gaps = [early_late["I"][o][0] - early_late["II"][o][0] for o in range(3)]
+    lower = [results[(p, "I")].std[:, o].max() / results[(p, "II")].std[:, o].max()
+             for p in paper.PAVEMENTS for o in range(3)]
     row("Vehicle II: SD histories smooth from the start and lower than Vehicle I's",
-        "early oscillation index of Vehicle II below Vehicle I's at every node, and peak SD "
-        "below Vehicle I's for both pavements",
-        text.split("; ")[1], v2_smoother and v2_lower)
+        "early oscillation index of Vehicle I minus Vehicle II's, smallest over nodes > 0 "
+        "(and peak SD of Vehicle I over Vehicle II's > 1 everywhere: "
+        f"min {min(lower):.2f})",
+        ", ".join(f"{a:.3f}" for a, _ in early_late["II"]),
+        min(gaps) if min(lower) > 1 else -1.0, 0.0, np.sqrt(2) * noise)
 
-    # 3. DAF more widely distributed on damaged pavement
-    spread = {v: [np.subtract(*np.percentile(results[("damaged", v)].daf[:, o], [95, 5]))
-                  / np.subtract(*np.percentile(results[("normal", v)].daf[:, o], [95, 5]))
-                  for o in range(3)] for v in paper.VEHICLES}
+
+def _claims_spread(dafs, index, row) -> None:
+    def ratio(d):
+        return min(np.subtract(*np.percentile(d[("damaged", v)][:, o], [95, 5]))
+                   / np.subtract(*np.percentile(d[("normal", v)][:, o], [95, 5]))
+                   for v in paper.VEHICLES for o in range(3))
+    statistic = ratio(dafs)
     row("DAF more widely distributed for damaged than normal pavement (Figs 5-6)",
-        "5-95 % range of DAF damaged / normal > 1 at every node, both vehicles",
-        "; ".join(f"V{v}: " + ", ".join(f"{r:.2f}" for r in spread[v]) for v in spread),
-        all(r > 1 for v in spread for r in spread[v]))
+        "smallest 5-95 % range ratio damaged / normal over nodes and vehicles > 1",
+        f"min ratio {statistic:.2f}", statistic, THRESHOLDS["spread_ratio"],
+        _bootstrap(ratio, dafs, index))
 
-    # 4. double log-normal describes the DAF well, better than a single log-normal
-    better_aic, better_ks, ks_values = 0, 0, []
-    total = 0
-    for res in results.values():
+
+def _claims_fit(results, ks_bootstrap, seed, row) -> None:
+    ratios, ses, deltas = [], [], []
+    for k, res in enumerate(results.values()):
         for o in range(3):
             daf = res.daf[:, o]
             double = fitting.fit_double_lognormal(daf)
             single = fitting.fit_lognormal(daf)
-            total += 1
-            better_aic += double.aic < single.aic
-            better_ks += double.ks < single.ks
-            ks_values.append(double.ks)
-    n = len(next(iter(results.values())).daf)
-    ks_critical = 1.36 / np.sqrt(n)
+            critical, se = fitting.ks_critical_value(double, daf.size, n_bootstrap=ks_bootstrap,
+                                                     seed=seed + 100 * k + o, n_starts=3)
+            ratios.append(double.ks / critical)
+            ses.append(double.ks * se / critical**2)
+            deltas.append(single.aic - double.aic)
+    worst = int(np.argmax(ratios))
     row("A double log-normal describes the DAF distributions well",
-        f"KS statistic below the 5 % critical value 1.36/sqrt(n) = {ks_critical:.3f} "
-        "in all 12 case-node pairs",
-        f"KS {min(ks_values):.3f}..{max(ks_values):.3f}",
-        max(ks_values) < ks_critical)
-    row("... and better than a single log-normal",
-        "lower AIC and lower KS than a single log-normal at every node, vehicle, pavement",
-        f"AIC better in {better_aic}/{total}, KS better in {better_ks}/{total}",
-        better_aic == total and better_ks == total)
+        "largest KS / parametric-bootstrap 5 % critical value over the 12 case-node pairs < 1"
+        f" ({ks_bootstrap} replicates each)",
+        f"KS / critical {min(ratios):.2f}..{max(ratios):.2f}",
+        -ratios[worst], -THRESHOLDS["ks_over_critical"], ses[worst])
+    tie = THRESHOLDS["aic_tie"]
+    better = sum(d > tie for d in deltas)
+    worse = sum(d < -tie for d in deltas)
+    smallest = min(deltas)
+    row("... and better than a single log-normal at every node",
+        "AIC(single) - AIC(double) > 2 in all 12 pairs (|difference| <= 2 is a tie: "
+        "undecidable)",
+        f"better {better}, ties {len(deltas) - better - worse}, worse {worse}; "
+        f"smallest difference {smallest:.1f}",
+        smallest, 0.0, tie / 2)  # 2 "standard errors" = the tie band of 2 AIC units
 
-    # 5. Vehicle II means < 1.25, nearly equal along the bridge; Vehicle I ends >> midspan
+
+def _claims_means(results, dafs, index, row) -> None:
+    def v2_max(d):
+        return max(d[(p, "II")].mean(axis=0).max() for p in paper.PAVEMENTS)
     v2 = {p: results[(p, "II")].daf.mean(axis=0) for p in paper.PAVEMENTS}
+    statistic = v2_max(dafs)
     row("Vehicle II: mean DAF below 1.25",
-        "all six Vehicle II means < 1.25",
+        "largest of the six Vehicle II means < 1.25",
         "; ".join(f"{p}: " + ", ".join(f"{m:.3f}" for m in v2[p]) for p in v2),
-        all(np.all(v2[p] < 1.25) for p in v2))
+        -statistic, -THRESHOLDS["v2_mean_max"], _bootstrap(v2_max, dafs, index))
+
+    def v2_spread(d):
+        return max(np.ptp(d[(p, "II")].mean(axis=0)) for p in paper.PAVEMENTS)
+    statistic = v2_spread(dafs)
     row("Vehicle II: mean DAF almost the same everywhere on the bridge",
-        "max - min of the three node means < 0.05 for each pavement",
+        "largest spread (max - min) of the three node means < 0.05",
         "; ".join(f"{p}: spread {np.ptp(v2[p]):.3f}" for p in v2),
-        all(np.ptp(v2[p]) < 0.05 for p in v2))
-    v1 = {p: results[(p, "I")].daf.mean(axis=0) for p in paper.PAVEMENTS}
-    ratio = {p: min(v1[p][0], v1[p][2]) / v1[p][1] for p in v1}
-    paper_ratio = {p: min(paper.TABLE1[(p, "I")][0], paper.TABLE1[(p, "I")][2])
-                   / paper.TABLE1[(p, "I")][1] for p in v1}
+        -statistic, -THRESHOLDS["v2_spread_max"], _bootstrap(v2_spread, dafs, index))
+
+    def v1_ratio(d):
+        out = []
+        for p in paper.PAVEMENTS:
+            m = d[(p, "I")].mean(axis=0)
+            out.append(min(m[0], m[2]) / m[1])
+        return min(out)
+    paper_ratio = [min(paper.TABLE1[(p, "I")][0], paper.TABLE1[(p, "I")][2])
+                   / paper.TABLE1[(p, "I")][1] for p in paper.PAVEMENTS]
+    statistic = v1_ratio(dafs)
     row("Vehicle I: mean DAF much larger near the ends than at midspan",
-        f"min(node {nodes[0]}, node {nodes[2]}) / node {nodes[1]} > 1.5 (paper: "
-        + ", ".join(f"{paper_ratio[p]:.2f}" for p in paper_ratio) + ")",
-        "; ".join(f"{p}: ratio {ratio[p]:.2f}" for p in ratio),
-        all(r > 1.5 for r in ratio.values()))
+        "smallest min(node 10, node 59) / node 38 over the pavements > 1.5 (paper: "
+        + ", ".join(f"{r:.2f}" for r in paper_ratio) + ")",
+        f"ratio {statistic:.2f}", statistic, THRESHOLDS["v1_end_ratio"],
+        _bootstrap(v1_ratio, dafs, index))
 
-    # 6. mean DAF with roughness vs smooth DAF (the paper says they should be equal)
-    diffs = {(p, v): res.daf.mean(axis=0) - res.smooth_daf for (p, v), res in results.items()}
-    mean_of_max_vs_max_of_mean = {
-        case: float(np.max(np.abs(res.mean[:, 1])) / np.max(np.abs(res.static[:, 1])))
-        for case, res in results.items()}
+
+def _claims_smooth_and_code(results, dafs, index, first_frequency_hz, row) -> None:
+    smooth = {c: res.smooth_daf for c, res in results.items()}
+
+    def excess(d):
+        return max(np.max(np.abs(d[c].mean(axis=0) - smooth[c])) for c in d)
+    statistic = excess(dafs)
     row("Mean DAF with roughness equals the smooth-surface DAF (paper's statement)",
-        "mean over samples of max|w| vs max|w| of the smooth run; the mean *history* "
-        "does tend to the smooth one (linear system), but the maximum is not linear",
-        "; ".join(f"{p}/V{v}: +{d.min():.2f}..+{d.max():.2f}" for (p, v), d in diffs.items())
-        + " (DAF of the mean history at node 38: "
-        + ", ".join(f"{m:.2f}" for m in mean_of_max_vs_max_of_mean.values()) + ")",
-        all(np.all(np.abs(d) < 0.01) for d in diffs.values()))
-
-    # 7. fundamental frequency and the design-code DAF range
+        "largest |mean DAF - smooth DAF| < 0.01; the mean *history* does tend to the smooth "
+        "one (linear system), but the maximum is not linear: E[max] >= max E",
+        "; ".join(f"{p}/V{v}: +{(dafs[(p, v)].mean(0) - smooth[(p, v)]).min():.2f}.."
+                  f"+{(dafs[(p, v)].mean(0) - smooth[(p, v)]).max():.2f}"
+                  for (p, v) in dafs),
+        -statistic, -THRESHOLDS["smooth_equal"], _bootstrap(excess, dafs, index))
     f1 = first_frequency_hz if first_frequency_hz is not None else float(
         paper.bridge().frequencies(1)[0])
     row("Fundamental frequency of the bridge 3.45 Hz",
-        "our reconstructed bridge's first frequency (span calibrated to it)",
-        f"{f1:.3f} Hz", abs(f1 / paper.FIRST_FREQUENCY_HZ - 1) < 0.005)
-    v2_all = np.concatenate([v2[p] for p in v2])
+        "our bridge's first frequency within 0.5 % of 3.45 Hz (span calibrated to it)",
+        f"{f1:.3f} Hz", -abs(f1 / paper.FIRST_FREQUENCY_HZ - 1), -THRESHOLDS["f1_rel"], 0.0)
+    low, high = THRESHOLDS["code_range"]
+
+    def inside(d):  # distance inside the code range of the worst Vehicle II mean
+        m = np.concatenate([d[(p, "II")].mean(axis=0) for p in paper.PAVEMENTS])
+        return float(min(m.min() - low, high - m.max()))
+    v2_all = np.concatenate([dafs[(p, "II")].mean(0) for p in paper.PAVEMENTS])
+    v1_all = np.concatenate([dafs[(p, "I")].mean(0) for p in paper.PAVEMENTS])
     row("Design codes give DAF 1.08-1.8 for this bridge; the moving oscillator agrees",
-        "Vehicle II mean DAFs within [1.08, 1.8]; Vehicle I means outside it",
+        "every Vehicle II mean inside [1.08, 1.8] (statistic: distance inside the range of "
+        "the worst one); Vehicle I's means lie outside it",
         f"Vehicle II {v2_all.min():.3f}..{v2_all.max():.3f}; Vehicle I "
-        f"{min(v.min() for v in v1.values()):.2f}..{max(v.max() for v in v1.values()):.2f}",
-        bool(np.all((v2_all >= 1.08) & (v2_all <= 1.8))))
-    return rows
+        f"{v1_all.min():.2f}..{v1_all.max():.2f}",
+        inside(dafs), 0.0, _bootstrap(inside, dafs, index))
 
 
 def format_claims(rows: list[dict], width: int = 72) -> str:
-    """The claims table as text: verdict, claim, reading and numbers."""
+    """The claims table as text: verdict, claim, reading, numbers, statistic +- SE."""
     lines = []
     for i, r in enumerate(rows, 1):
-        verdict = "holds" if r["holds"] else "DOES NOT HOLD"
-        lines.append(f"{i:2d}. [{verdict}] {r['claim']}")
+        lines.append(f"{i:2d}. [{r['verdict'].upper()}] {r['claim']}")
         lines.append(f"      test: {r['reading']}")
-        lines.append(f"      ours: {r['numbers']}")
+        lines.append(f"      ours: {r['numbers']}  (margin {r['statistic'] - r['threshold']:+.3f}"
+                     f" +- {r['se']:.3f})")
     return "\n".join(lines)
 
 

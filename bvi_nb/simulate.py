@@ -20,7 +20,8 @@ Bridge representation
 ---------------------
 The bridge is written in mass-normalised modal coordinates ``U = Phi q``: ``n_modes``
 retained modes (the *modal model*) or all of them (``n_modes=None``, the *full FE model*).
-With Rayleigh damping ``C_b = alpha M_b + beta K_b`` the full modal basis diagonalises
+With Rayleigh or any classical (modal) damping
+(:meth:`~bvi_nb.bridges.Bridge.with_damping`) the full modal basis diagonalises
 ``M_b, C_b, K_b`` exactly, and Newmark's scheme commutes with a constant change of
 coordinates, so ``n_modes=None`` reproduces the time march of the physical FE equations to
 rounding (tested against a direct physical-coordinate integration).
@@ -483,8 +484,7 @@ def crossing(
         raise ValueError(f"n_modes must be between 1 and {n_dof}, got {n_modes}")
     omega = 2 * np.pi * bridge.frequencies(n_q)
     phi = bridge.modes(n_q)
-    alpha, beta_r = bridge.rayleigh
-    modal_damping = alpha + beta_r * omega**2
+    modal_damping = bridge.modal_damping(n_q)  # 2 xi_n omega_n [1/s]
 
     labels, out_xy, out_dofs, out_values = _outputs(
         bridge, nodes, points, placements[0].lane_y)

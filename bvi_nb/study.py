@@ -14,14 +14,20 @@ from __future__ import annotations
 import csv
 import os
 from concurrent.futures import Executor
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import montecarlo, paper
+from .bridges import Bridge
+from .calibration import reference_responses
+from .roughness import HondaPSD
+from .simulate import default_dt
 
 __all__ = ["CASES", "run_case", "run_study", "table1", "format_table1", "write_table1_csv",
-           "TABLE1_COLUMNS"]
+           "TABLE1_COLUMNS", "Variant", "sensitivity", "sensitivity_variants",
+           "format_sensitivity"]
 
 #: (pavement, vehicle) pairs in the order of the paper's Table 1.
 CASES: tuple[tuple[str, str], ...] = tuple(
@@ -56,17 +62,21 @@ def run_case(
     n_samples, seed, n_modes, dt, chunk_size, executor, progress, checkpoint
         As for :func:`bvi_nb.montecarlo.run` (``n_modes=None``: full FE model).
     bridge : Bridge, optional
-        Default :func:`bvi_nb.paper.bridge`.
+        Default :func:`bvi_nb.paper.bridge` with the preset's damping (the calibrated one
+        unless ``preset="literal"``).
     psd : optional
         Roughness PSD [m^3/cycle] replacing the pavement (for sensitivity studies); default
         ``paper.pavement(pavement, preset)``.
     preset : str, optional
-        Pavement preset for :func:`bvi_nb.paper.pavement` (default: calibrated).
+        Preset for :func:`bvi_nb.paper.pavement` (default: calibrated); a name of
+        :data:`bvi_nb.paper.PRESETS` also selects that preset's bridge damping.
     """
     if vehicle not in paper.VEHICLES:
         raise ValueError(f"unknown vehicle {vehicle!r}; choose one of {list(paper.VEHICLES)}")
+    if bridge is None:
+        bridge = paper.bridge(damping=_damping_of(preset))
     return montecarlo.run(
-        paper.bridge() if bridge is None else bridge,
+        bridge,
         paper.VEHICLES[vehicle],
         paper.pavement(pavement, preset) if psd is None else psd,
         n_samples=n_samples, seed=seed, speed=paper.SPEED, lane_y=paper.LANE_Y,
@@ -83,9 +93,15 @@ def run_study(
     **options,
 ) -> dict[tuple[str, str], montecarlo.MonteCarloResult]:
     """Run every case; ``options`` go to :func:`run_case`. Keys are (pavement, vehicle)."""
-    bridge = options.pop("bridge", None) or paper.bridge()
+    bridge = options.pop("bridge", None) or paper.bridge(
+        damping=_damping_of(options.get("preset")))
     return {case: run_case(*case, n_samples=n_samples, seed=seed, bridge=bridge, **options)
             for case in cases}
+
+
+def _damping_of(preset: str | None) -> str:
+    """The bridge damping preset that goes with a pavement preset."""
+    return preset if preset in paper.PRESETS else "calibrated"
 
 
 def table1(results: dict[tuple[str, str], montecarlo.MonteCarloResult]) -> list[dict]:
@@ -141,3 +157,160 @@ def write_table1_csv(rows: list[dict], path: str | os.PathLike) -> Path:
                              "" if paper_value is None
                              else f"{r['daf_mean'] / paper_value - 1:.4f}"])
     return path
+
+
+# --------------------------------------------------------------------------- sensitivity
+
+
+@dataclass(frozen=True, eq=False)
+class Variant:
+    """One documented change from the paper preset, for a row of :func:`sensitivity`.
+
+    Parameters
+    ----------
+    bridge : Bridge, optional
+        The bridge (default :func:`bvi_nb.paper.bridge` with the preset's damping).
+    lane_y : float
+        Vehicle path [m].
+    approach : float
+        Rough approach length before the bridge [m].
+    f_min, f_max : float
+        Roughness cut-offs [cycle/m] (the level ``a`` stays the preset's).
+    n_modes : int, optional
+        Bridge modes (None: full FE model).
+    dt_factor : float
+        Time step as a multiple of the default step.
+    n_samples : int, optional
+        Samples (default: the ``n_samples`` of :func:`sensitivity`).
+    """
+
+    bridge: Bridge | None = None
+    lane_y: float = paper.LANE_Y
+    approach: float = 0.0
+    f_min: float = paper.CALIBRATION_F_MIN
+    f_max: float = paper.CALIBRATION_F_MAX
+    n_modes: int | None = None
+    dt_factor: float = 1.0
+    n_samples: int | None = None
+
+
+def _output_nodes(bridge: Bridge, reference: Bridge) -> list[int]:
+    """The paper's output nodes located by position (x / L, y) on another mesh."""
+    nodes = []
+    for k in paper.OUTPUT_NODES:
+        x, y = reference.node_xy(k)
+        nodes.append(bridge.node_at(x / reference.length * bridge.length, y, tol=1e-6))
+    return nodes
+
+
+def sensitivity(
+    variants: dict[str, Variant],
+    *,
+    n_samples: int = paper.N_SAMPLES,
+    seed: int = paper.SEED,
+    preset: str = "calibrated",
+    executor: Executor | None = None,
+) -> list[dict]:
+    """Table 1 and Vehicle I's contrast for each variant of the paper preset.
+
+    Each variant costs one Monte Carlo run per vehicle at the preset's roughness shape; both
+    pavements then follow by exact rescaling in ``a`` (:mod:`bvi_nb.calibration`). All rows
+    use the same seed (common random numbers), so differences between rows are much more
+    precise than each row's Monte Carlo error.
+
+    Returns
+    -------
+    list of dict
+        Per variant: ``name``, ``f1_hz``, ``means`` ({(pavement, vehicle): (3,) mean DAF at
+        nodes 10/38/59}), ``contrast`` ({pavement: Vehicle I node 10 / node 38}),
+        ``worst_rel_diff`` (largest ``|ours / paper - 1|``) and ``max_change`` (largest
+        relative change of a mean from the first row).
+    """
+    reference_bridge = paper.bridge(damping=preset)
+    rows = []
+    for name, var in variants.items():
+        model = reference_bridge if var.bridge is None else var.bridge
+        psd = HondaPSD(a=paper.PRESETS[preset]["a"]["normal"], b=paper.CALIBRATION_B,
+                       f_min=var.f_min, f_max=var.f_max)
+        nodes = _output_nodes(model, reference_bridge)
+        responses = {}
+        for vehicle_name, vehicle in paper.VEHICLES.items():
+            dt = default_dt(model, vehicle, speed=paper.SPEED, lane_y=var.lane_y,
+                            f_road=psd.f_max, approach=var.approach) * var.dt_factor
+            responses[vehicle_name] = reference_responses(
+                model, vehicle, psd, n_samples=var.n_samples or n_samples, seed=seed,
+                speed=paper.SPEED, lane_y=var.lane_y, nodes=nodes, dt=dt,
+                n_modes=var.n_modes, executor=executor, approach=var.approach)
+        means = {(p, v): responses[v].daf(paper.PRESETS[preset]["a"][p]).mean(axis=0)
+                 for p in paper.PAVEMENTS for v in paper.VEHICLES}
+        rows.append({
+            "name": name, "f1_hz": float(model.frequencies(1)[0]), "means": means,
+            "contrast": {p: float(means[(p, "I")][0] / means[(p, "I")][1])
+                         for p in paper.PAVEMENTS},
+            "worst_rel_diff": float(max(abs(means[c][o] / paper.TABLE1[c][o] - 1)
+                                        for c in paper.TABLE1 for o in range(3))),
+            "max_change": 0.0 if not rows else float(max(
+                np.max(np.abs(means[c] / rows[0]["means"][c] - 1)) for c in means)),
+        })
+    return rows
+
+
+def sensitivity_variants(preset: str = "calibrated") -> dict[str, Variant]:
+    """The documented (not fitted) one-change-at-a-time variants of the paper preset.
+
+    Approach length, midspan diaphragm stiffness (span re-found for 3.45 Hz), lane over or
+    between girders, roughness cut-offs, the girders' torsional mass about their own
+    centroid (the preset) or the deck mid-plane (parallel axis), mesh refinement, and the
+    convergence rows (dt halved, modal truncation, samples). The first row is the preset.
+    """
+    import dataclasses
+
+    damping = paper.PRESETS[preset]["f2_hz"]
+
+    def damped(model: Bridge) -> Bridge:
+        return paper.with_damping(model, damping)
+
+    def diaphragm(scale: float) -> Bridge:
+        section = dataclasses.replace(paper.DIAPHRAGM, inertia=paper.DIAPHRAGM.inertia * scale,
+                                      torsion_constant=paper.DIAPHRAGM.torsion_constant * scale)
+        span = paper.calibrate_span(diaphragm=section)
+        return damped(paper.deck(span, diaphragm=section))
+
+    girder = paper.GIRDER
+    lever = girder.depth - girder.centroid_height + 0.5 * paper.SLAB_THICKNESS
+    mid_plane = dataclasses.replace(
+        girder, polar_inertia=girder.polar_inertia + girder.area * lever**2)
+    between = paper.LANE_Y + 0.5 * paper.GIRDER_SPACING
+    return {
+        "preset": Variant(),
+        "approach 20 m": Variant(approach=20.0),
+        "approach 50 m": Variant(approach=50.0),
+        "diaphragm stiffness x0.1": Variant(bridge=diaphragm(0.1)),
+        "diaphragm stiffness x10": Variant(bridge=diaphragm(10.0)),
+        f"lane between girders (y={between:.3f} m)": Variant(lane_y=between),
+        "upper cut-off 2 cycle/m": Variant(f_max=2.0),
+        "upper cut-off 5 cycle/m": Variant(f_max=5.0),
+        "upper cut-off 10 cycle/m": Variant(f_max=10.0),
+        "lower cut-off 0.01 cycle/m": Variant(f_min=0.01),
+        "girder torsional mass, mid-plane": Variant(bridge=damped(paper.deck(girder=mid_plane))),
+        "mesh 20 x 12": Variant(bridge=damped(paper.deck(refinement=2))),
+        "mesh 40 x 24": Variant(bridge=damped(paper.deck(refinement=4))),
+        "dt / 2": Variant(dt_factor=0.5),
+        "40 modes": Variant(n_modes=40),
+        "80 modes": Variant(n_modes=80),
+        "4000 samples": Variant(n_samples=4000),
+    }
+
+
+def format_sensitivity(rows: list[dict]) -> str:
+    """The sensitivity table as fixed-width text (mean DAF at nodes 10/38/59 per case)."""
+    cases = [(p, v) for p in paper.PAVEMENTS for v in paper.VEHICLES]
+    head = f"{'variant':<34} {'f1 Hz':>6} " + " ".join(
+        f"{p[:3]}/{v:<2} 10/38/59   " for p, v in cases) + " contrast n/d  worst  change"
+    lines = [head]
+    for r in rows:
+        cells = " ".join("/".join(f"{m:.2f}" for m in r["means"][c]) + " " for c in cases)
+        lines.append(f"{r['name']:<34} {r['f1_hz']:6.3f} {cells} "
+                     f"{r['contrast']['normal']:.2f}/{r['contrast']['damaged']:.2f}"
+                     f"  {100 * r['worst_rel_diff']:4.1f}%  {100 * r['max_change']:5.1f}%")
+    return "\n".join(lines)

@@ -52,11 +52,17 @@ def test_paper_pavement_presets():
     assert paper.pavement("normal", "honda") == honda("ordinary")
     assert paper.pavement("normal", "B").gd0 == pytest.approx(64e-6)
     assert paper.pavement("damaged", "good") == honda("good")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="excellent"):
         paper.pavement("normal", "excellent")
-    # the calibrated levels keep the paper's ordering and fall in ISO classes C and D
-    assert paper.pavement("normal").iso_class() == "C"
-    assert paper.pavement("damaged").iso_class() == "D"
+    # the calibrated levels keep the paper's ordering; the ISO class follows Gd(0.1)
+    normal, damaged = paper.pavement("normal"), paper.pavement("damaged")
+    assert normal.a < damaged.a
+    for psd in (normal, damaged):
+        gd0 = psd.a * 0.1**-psd.b  # independent of psd.gd0()
+        band = next(c for c, lo in zip("ABCDEFGH", 8e-6 * 4.0 ** np.arange(8), strict=True)
+                    if lo <= gd0 < 4 * lo)
+        assert psd.iso_class() == band
+    assert paper.pavement("normal", "literal").a == paper.PRESETS["literal"]["a"]["normal"]
 
 
 def test_oscillation_index_separates_wiggly_from_smooth():
@@ -71,3 +77,18 @@ def test_oscillation_index_separates_wiggly_from_smooth():
 def test_convergence_metric():
     base = {("a", "I"): (2.0, 4.0, 1.0)}
     assert reproduction.convergence(base, {("a", "I"): (2.02, 4.0, 1.0)}) == pytest.approx(0.01)
+
+
+def test_presets_are_the_stored_calibration_rounded():
+    """Stored-record check: the constants in paper.PRESETS are the JSON record, rounded."""
+    record = paper.stored_calibration()
+    preset = paper.PRESETS["calibrated"]
+    assert preset["f2_hz"] == pytest.approx(record["f2_hz"], rel=5e-4)
+    for name in paper.PAVEMENTS:
+        assert preset["a"][name] == pytest.approx(record["a"][name], rel=5e-4)
+        assert paper.PRESETS["literal"]["a"][name] == pytest.approx(record["literal_a"][name],
+                                                                    rel=5e-4)
+    best = min(record["profile"], key=lambda row: row["objective"])
+    assert best["f2_hz"] == record["f2_hz"]
+    # the record's own claim: every calibrated entry within 10 % of the paper
+    assert best["worst_rel_diff"] < 0.10
