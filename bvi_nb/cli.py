@@ -186,6 +186,33 @@ def _calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sensitivity(args: argparse.Namespace) -> int:
+    """``bvi-nb sensitivity``: the documented one-change variants of the paper preset."""
+    from . import study
+
+    out = Path(args.out)
+    if out.exists() and not args.overwrite:
+        print(f"error: {out} exists; pass --overwrite to replace it", file=sys.stderr)
+        return 2
+    started = time.perf_counter()
+    variants = study.sensitivity_variants(args.preset)
+    with _executor(args.executor, args.workers or os.cpu_count() or 1) as executor:
+        rows = study.sensitivity(variants, n_samples=args.samples, seed=args.seed,
+                                 preset=args.preset, executor=executor)
+    record = {"preset": args.preset, "n_samples": args.samples, "seed": args.seed,
+              "seconds_elapsed": round(time.perf_counter() - started, 1),
+              "command": f"bvi-nb sensitivity --samples {args.samples} --seed {args.seed} "
+                         f"--preset {args.preset}",
+              "rows": study.sensitivity_record(rows)}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(record, indent=1) + "\n")
+    os.replace(tmp, out)
+    if not args.quiet:
+        print(study.format_sensitivity(rows))
+    return 0
+
+
 def _save(fig, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
@@ -252,6 +279,20 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", default="calibration.json", help="output JSON file")
     c.add_argument("--overwrite", action="store_true", help="replace an existing --out")
     c.add_argument("--quiet", action="store_true", help="no summary line")
+
+    v = sub.add_parser(
+        "sensitivity", help="Table 1 under one-change variants of the paper preset",
+        description="Approach, diaphragm, lane, cut-offs, torsional mass, mesh and convergence "
+                    "variants of the calibrated preset (bvi_nb.study.sensitivity_variants); "
+                    "writes the rows as JSON and prints the table.")
+    v.add_argument("--samples", type=int, default=1000, help="samples per run (default 1000)")
+    v.add_argument("--seed", type=int, default=None, help="root seed (default paper.SEED)")
+    v.add_argument("--preset", choices=("calibrated", "literal"), default="calibrated")
+    v.add_argument("--executor", choices=("processes", "none"), default="processes")
+    v.add_argument("--workers", type=int, default=None, help="worker processes (default: CPUs)")
+    v.add_argument("--out", default="sensitivity.json", help="output JSON file")
+    v.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    v.add_argument("--quiet", action="store_true", help="do not print the table")
     return parser
 
 
@@ -276,6 +317,15 @@ def main(argv: list[str] | None = None) -> int:
             print("error: --samples must be >= 2", file=sys.stderr)
             return 2
         return _calibrate(args)
+    if args.command == "sensitivity":
+        from . import paper
+
+        if args.seed is None:
+            args.seed = paper.SEED
+        if args.samples < 2:
+            print("error: --samples must be >= 2", file=sys.stderr)
+            return 2
+        return _sensitivity(args)
     return 2  # pragma: no cover
 
 

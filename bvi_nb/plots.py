@@ -481,3 +481,106 @@ def plot_daf_histograms(results: dict, fits: dict | None = None, axes=None,
     if title:
         axes[0, 0].figure.suptitle(title)
     return axes
+
+
+# --- calibration figures ---
+
+
+def plot_damping_profile(profile: list[dict], axes=None) -> np.ndarray:
+    """The calibration objective and Vehicle I's contrast against the second frequency f2.
+
+    Parameters
+    ----------
+    profile : list of dict
+        Rows of :attr:`bvi_nb.paper.DampingCalibration.profile` (or of the stored record,
+        :func:`bvi_nb.paper.stored_calibration`): ``f2_hz`` [Hz] (``inf`` for
+        mass-proportional damping, drawn at the right edge), ``objective``, ``excess_se``,
+        ``admitted``, ``contrast_normal``, ``contrast_damaged``, ``reading``.
+    axes : array of two Axes, optional
+
+    Returns
+    -------
+    numpy.ndarray of Axes
+        Left: sum of squared ``log(DAF - 1)`` residuals over the 12 Table 1 entries, with
+        +-2 bootstrap SE of its excess over the minimum; admitted points filled. Right: the
+        Vehicle I node 10 / node 38 contrast with the paper's values.
+    """
+    from . import paper
+
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
+    rows = sorted(profile, key=lambda r: r["f2_hz"])
+    finite = [r["f2_hz"] for r in rows if np.isfinite(r["f2_hz"])]
+    f_inf = 4.0 * max(finite)  # where f2 = inf is drawn
+    f2 = np.array([r["f2_hz"] if np.isfinite(r["f2_hz"]) else f_inf for r in rows])
+    objective = np.array([r["objective"] for r in rows])
+    se = np.array([r["excess_se"] for r in rows])
+    admitted = np.array([r["admitted"] for r in rows])
+    ax = axes[0]
+    ax.errorbar(f2, objective, yerr=2 * se, fmt="none", ecolor="0.6", lw=1)
+    ax.plot(f2, objective, "-", color="C0", lw=1)
+    ax.plot(f2[admitted], objective[admitted], "o", color="C0", label="admitted (within 2 SE)")
+    ax.plot(f2[~admitted], objective[~admitted], "o", mfc="white", color="C0",
+            label="excluded")
+    literal = [i for i, r in enumerate(rows) if r["reading"] == "literal"]
+    if literal:
+        ax.annotate("literal: modes 1, 2", (f2[literal[0]], objective[literal[0]]),
+                    textcoords="offset points", xytext=(8, 0), fontsize=8)
+    ax.annotate("mass-prop. (f2 = inf)", (f_inf, objective[-1]), textcoords="offset points",
+                xytext=(-60, 12), fontsize=8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("second Rayleigh frequency f2 [Hz]")
+    ax.set_ylabel("sum of squared log(DAF - 1) residuals [-]")
+    ax.set_title("Table 1 misfit against the damping reading")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    for key, pavement, marker in (("contrast_normal", "normal", "s"),
+                                  ("contrast_damaged", "damaged", "^")):
+        ax.plot(f2, [r[key] for r in rows], marker=marker, ms=4, lw=1, label=f"ours, {pavement}")
+        target = paper.TABLE1[(pavement, "I")]
+        ax.axhline(target[0] / target[1], ls=":", lw=1, color=ax.lines[-1].get_color(),
+                   label=f"paper, {pavement}")
+    ax.set_xscale("log")
+    ax.set_xlabel("second Rayleigh frequency f2 [Hz]")
+    ax.set_ylabel("Vehicle I mean DAF, node 10 / node 38 [-]")
+    ax.set_title("End-to-midspan contrast")
+    ax.legend(fontsize=8)
+    return np.asarray(axes)
+
+
+def plot_sd_along_span(results: dict, span: float, speed: float, edges=None,
+                       axes=None) -> np.ndarray:
+    """SD of the displacement at each output against the vehicle position ``x = v t``.
+
+    Parameters
+    ----------
+    results : dict of str to MonteCarloResult
+        Runs to overlay, labelled by their key (same outputs in each).
+    span : float
+        Span [m] (x axis limit).
+    speed : float
+        Vehicle speed [m/s]; the position is ``speed * t`` [m].
+    edges : array_like, optional
+        Element-edge positions [m] to mark (vertical lines).
+    axes : array of Axes, optional
+        One per output.
+    """
+    first = next(iter(results.values()))
+    n_out = len(first.output_labels)
+    if axes is None:
+        _, axes = plt.subplots(n_out, 1, figsize=(8, 2.2 * n_out), sharex=True,
+                               constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    for label, res in results.items():
+        for o, ax in enumerate(axes):
+            ax.plot(speed * res.t, 1e3 * res.std[:, o], lw=1, label=label)
+    for o, ax in enumerate(axes):
+        if edges is not None:
+            for e in edges:
+                ax.axvline(e, color="0.85", lw=0.6, zorder=0)
+        ax.set_ylabel(f"SD of w [mm]\n{first.output_labels[o]}")
+        ax.set_xlim(0, span)
+    axes[0].legend(fontsize=8, loc="lower right")
+    axes[-1].set_xlabel("vehicle position x = v t [m]")
+    return axes

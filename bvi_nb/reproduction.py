@@ -14,7 +14,7 @@ from scipy.signal import savgol_filter
 from . import fitting, paper
 
 __all__ = ["check_claims", "format_claims", "oscillation_index", "convergence", "verdict",
-           "THRESHOLDS"]
+           "THRESHOLDS", "CLAIM_GROUPS"]
 
 
 def oscillation_index(t: np.ndarray, history: np.ndarray, scale: float,
@@ -67,6 +67,10 @@ THRESHOLDS = {
 }
 
 
+#: The groups of claims :func:`check_claims` decides, in the order of its rows.
+CLAIM_GROUPS = ("sd", "oscillation", "spread", "fit", "means", "smooth")
+
+
 def verdict(statistic: float, threshold: float, standard_error: float) -> str:
     """"holds" if ``statistic > threshold`` by more than 2 standard errors, "does not hold"
     if below it by more than 2 SE, otherwise "undecidable" (Monte Carlo error decides)."""
@@ -86,7 +90,8 @@ def _bootstrap(values_fn, daf_by_case: dict, index: np.ndarray) -> float:
 
 def check_claims(results: dict, first_frequency_hz: float | None = None, *,
                  independent: dict | None = None, n_bootstrap: int = 200,
-                 ks_bootstrap: int = 40, seed: int = 0) -> list[dict]:
+                 ks_bootstrap: int = 40, seed: int = 0, executor=None,
+                 groups: tuple[str, ...] = CLAIM_GROUPS) -> list[dict]:
     """Decide every claim of the paper on the four cases, with its Monte Carlo error.
 
     Each claim's statistic is compared with a threshold written from the paper's wording
@@ -112,6 +117,11 @@ def check_claims(results: dict, first_frequency_hz: float | None = None, *,
         Bootstrap resamples for the standard errors and for the KS critical values.
     seed : int
         Seed of the bootstrap indices.
+    executor : concurrent.futures.Executor, optional
+        Runs the 12 KS critical-value bootstraps (each ``ks_bootstrap`` EM fits) in parallel.
+    groups : tuple of str
+        Which claims to decide (default all, :data:`CLAIM_GROUPS`): "sd", "oscillation",
+        "spread", "fit" (the expensive one), "means", "smooth".
 
     Returns
     -------
@@ -133,12 +143,19 @@ def check_claims(results: dict, first_frequency_hz: float | None = None, *,
                      "se": float(se), "verdict": v,
                      "holds": {"holds": True, "does not hold": False}.get(v)})
 
-    _claims_sd(results, independent, row)
-    _claims_oscillation(results, row)
-    _claims_spread(dafs, index, row)
-    _claims_fit(results, ks_bootstrap, seed, row)
-    _claims_means(results, dafs, index, row)
-    _claims_smooth_and_code(results, dafs, index, first_frequency_hz, row)
+    unknown = set(groups) - set(CLAIM_GROUPS)
+    if unknown:
+        raise ValueError(f"unknown claim groups {sorted(unknown)}; choose from {CLAIM_GROUPS}")
+    steps = {"sd": lambda: _claims_sd(results, independent, row),
+             "oscillation": lambda: _claims_oscillation(results, row),
+             "spread": lambda: _claims_spread(dafs, index, row),
+             "fit": lambda: _claims_fit(results, ks_bootstrap, seed, row, executor),
+             "means": lambda: _claims_means(results, dafs, index, row),
+             "smooth": lambda: _claims_smooth_and_code(results, dafs, index,
+                                                        first_frequency_hz, row)}
+    for group in CLAIM_GROUPS:
+        if group in groups:
+            steps[group]()
     return rows
 
 
@@ -205,18 +222,22 @@ def _claims_spread(dafs, index, row) -> None:
         _bootstrap(ratio, dafs, index))
 
 
-def _claims_fit(results, ks_bootstrap, seed, row) -> None:
-    ratios, ses, deltas = [], [], []
+def _claims_fit(results, ks_bootstrap, seed, row, executor) -> None:
+    doubles, deltas, jobs = [], [], []
     for k, res in enumerate(results.values()):
         for o in range(3):
             daf = res.daf[:, o]
             double = fitting.fit_double_lognormal(daf)
-            single = fitting.fit_lognormal(daf)
-            critical, se = fitting.ks_critical_value(double, daf.size, n_bootstrap=ks_bootstrap,
-                                                     seed=seed + 100 * k + o, n_starts=3)
-            ratios.append(double.ks / critical)
-            ses.append(double.ks * se / critical**2)
-            deltas.append(single.aic - double.aic)
+            doubles.append(double)
+            deltas.append(fitting.fit_lognormal(daf).aic - double.aic)
+            args = (double, daf.size)
+            options = {"n_bootstrap": ks_bootstrap, "seed": seed + 100 * k + o}
+            jobs.append(executor.submit(fitting.ks_critical_value, *args, **options)
+                        if executor is not None else (args, options))
+    criticals = [job.result() if executor is not None
+                 else fitting.ks_critical_value(*job[0], **job[1]) for job in jobs]
+    ratios = [d.ks / c for d, (c, _) in zip(doubles, criticals, strict=True)]
+    ses = [d.ks * se / c**2 for d, (c, se) in zip(doubles, criticals, strict=True)]
     worst = int(np.argmax(ratios))
     row("A double log-normal describes the DAF distributions well",
         "largest KS / parametric-bootstrap 5 % critical value over the 12 case-node pairs < 1"

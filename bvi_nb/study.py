@@ -302,6 +302,23 @@ def sensitivity_variants(preset: str = "calibrated") -> dict[str, Variant]:
     }
 
 
+def sensitivity_record(rows: list[dict]) -> list[dict]:
+    """JSON-friendly rows of :func:`sensitivity` (case keys as "pavement/vehicle")."""
+    return [{**r, "means": {f"{p}/{v}": [float(m) for m in r["means"][(p, v)]]
+                            for p, v in r["means"]}} for r in rows]
+
+
+def stored_sensitivity() -> list[dict]:
+    """The sensitivity table behind notebook 08 (``bvi_nb/data/sensitivity.json``, written by
+    ``bvi-nb sensitivity``), with case keys back as (pavement, vehicle) tuples."""
+    import json
+    from importlib import resources
+
+    record = json.loads(resources.files("bvi_nb").joinpath("data/sensitivity.json").read_text())
+    return [{**r, "means": {tuple(k.split("/")): np.array(v) for k, v in r["means"].items()}}
+            for r in record["rows"]]
+
+
 def format_sensitivity(rows: list[dict]) -> str:
     """The sensitivity table as fixed-width text (mean DAF at nodes 10/38/59 per case)."""
     cases = [(p, v) for p in paper.PAVEMENTS for v in paper.VEHICLES]
@@ -314,3 +331,30 @@ def format_sensitivity(rows: list[dict]) -> str:
                      f"{r['contrast']['normal']:.2f}/{r['contrast']['damaged']:.2f}"
                      f"  {100 * r['worst_rel_diff']:4.1f}%  {100 * r['max_change']:5.1f}%")
     return "\n".join(lines)
+
+
+def compare_meshes(
+    refinements: tuple[int, ...] = (1, 2),
+    *,
+    vehicle: str = "I",
+    pavement: str = "damaged",
+    n_samples: int = 100,
+    seed: int = paper.SEED,
+    preset: str = "calibrated",
+    executor: Executor | None = None,
+) -> dict[int, montecarlo.MonteCarloResult]:
+    """The same Monte Carlo case on refined meshes of the paper's deck (``10 r x 6 r``).
+
+    Outputs at the positions of the paper's nodes 10, 38 and 59; full FE model, the preset's
+    damping and pavement; keyed by the refinement factor ``r``.
+    """
+    reference = paper.bridge(damping=preset)
+    out = {}
+    for r in refinements:
+        model = paper.with_damping(paper.deck(refinement=r), paper.PRESETS[preset]["f2_hz"])
+        out[r] = montecarlo.run(model, paper.VEHICLES[vehicle], paper.pavement(pavement, preset),
+                                n_samples=n_samples, seed=seed, speed=paper.SPEED,
+                                lane_y=paper.LANE_Y, nodes=_output_nodes(model, reference),
+                                executor=executor, chunk_size=max(1, -(-n_samples // 2)),
+                                progress=False)
+    return out
