@@ -51,17 +51,27 @@ vibration; a vehicle that has left rides a level road at its exit elevation.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from .roughness import Profiles
-from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, Placement
+from .roughness import Profiles, TrackProfiles
+from .vehicles import (
+    GRAVITY,
+    MULTI_DOF,
+    MovingForce,
+    MovingMass,
+    Oscillator,
+    Placement,
+    QuarterCar,
+    RigidVehicle,
+)
 
-__all__ = ["Crossing", "crossing", "default_dt", "static_response", "NEWMARK_BETA",
-           "NEWMARK_GAMMA"]
+__all__ = ["Crossing", "TensileContactWarning", "crossing", "default_dt", "static_response",
+           "CONTACT_MODELS", "NEWMARK_BETA", "NEWMARK_GAMMA"]
 
 NEWMARK_BETA = 0.25
 NEWMARK_GAMMA = 0.5
@@ -69,6 +79,16 @@ NEWMARK_GAMMA = 0.5
 MIN_STEPS_PER_PERIOD = 10
 #: Steps per period used when ``dt`` is chosen automatically.
 DEFAULT_STEPS_PER_PERIOD = 20
+#: Tyre contact models of :func:`crossing`.
+CONTACT_MODELS = ("linear", "unilateral")
+
+
+class TensileContactWarning(UserWarning):
+    """A tyre (contact) force went tensile under ``contact="linear"``.
+
+    The wheel then pulls the deck down, which a real wheel cannot do: the DAF is that of
+    a model that cannot exist. ``contact="unilateral"`` lets the wheel lift off.
+    """
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,6 +122,26 @@ class Crossing:
         Time step [s].
     n_modes : int
         Bridge modes used (``n_dof`` for the full FE model).
+    tyre_force : ndarray (n_samples, nt, n_wheels)
+        Total force of every wheel on the surface [N], compression positive, static load
+        included: ``-contact_force`` for an oscillator or moving mass, ``W`` for a moving
+        force, the tyre forces of a :class:`~bvi_nb.vehicles.QuarterCar` or
+        :class:`~bvi_nb.vehicles.RigidVehicle` (zero while a wheel is off the surface).
+        Wheels are ordered by vehicle, then front axle first, left before right.
+    static_wheel_load : ndarray (n_wheels,)
+        Static load of each wheel [N].
+    wheel_vehicle, wheel_axle : ndarray (n_wheels,) of int
+        Vehicle index and axle index (within its vehicle) of each wheel.
+    wheel_position : ndarray (nt, n_wheels)
+        ``x`` of each wheel [m].
+    vehicle_dofs : tuple of ndarray (n_samples, nt, n_dof_i)
+        Per vehicle its DOF histories [m, rad] (``dof_labels`` order of the model; the
+        oscillator's mass displacement; empty for a moving mass or force).
+    lift_off : ndarray (n_samples, n_wheels)
+        Fraction of the time steps each wheel was off the surface (``contact="unilateral"``)
+        or had a tensile tyre force (``"linear"``).
+    contact : str
+        ``"linear"`` or ``"unilateral"``.
     """
 
     t: np.ndarray
@@ -119,11 +159,42 @@ class Crossing:
     velocity: np.ndarray | None = None
     acceleration: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    tyre_force: np.ndarray | None = None
+    static_wheel_load: np.ndarray | None = None
+    wheel_vehicle: np.ndarray | None = None
+    wheel_axle: np.ndarray | None = None
+    wheel_position: np.ndarray | None = None
+    vehicle_dofs: tuple = ()
+    lift_off: np.ndarray | None = None
+    contact: str = "linear"
 
     @property
     def n_samples(self) -> int:
         """Number of roughness samples carried."""
         return self.displacement.shape[0]
+
+    @property
+    def axles(self) -> list[tuple[int, int]]:
+        """``(vehicle, axle)`` of every axle, in wheel order."""
+        return list(dict.fromkeys(zip(self.wheel_vehicle.tolist(), self.wheel_axle.tolist(),
+                                      strict=True)))
+
+    def axle_load_factor(self) -> np.ndarray:
+        """Dynamic load factor of every axle, shape (n_samples, n_axles) [-].
+
+        ``max_t (sum of the axle's tyre forces) / (sum of their static loads)`` over the
+        simulated window; see :attr:`axles` for the order.
+        """
+        out = []
+        for veh, axle in self.axles:
+            wheels = (self.wheel_vehicle == veh) & (self.wheel_axle == axle)
+            force = self.tyre_force[:, :, wheels].sum(axis=2)
+            out.append(force.max(axis=1) / self.static_wheel_load[wheels].sum())
+        return np.stack(out, axis=1)
+
+    def any_lift_off(self) -> np.ndarray:
+        """Per sample, whether any wheel was off (or tensile, with linear contact) (n_samples,)."""
+        return np.any(self.lift_off > 0, axis=1)
 
     def daf(self) -> np.ndarray:
         """Dynamic amplification factor per sample and output, shape (n_samples, n_outputs).
@@ -141,7 +212,7 @@ class Crossing:
 
 
 def _placements(vehicle, lane_y, bridge) -> list[Placement]:
-    if isinstance(vehicle, MovingForce | MovingMass | Oscillator):
+    if isinstance(vehicle, MovingForce | MovingMass | Oscillator | QuarterCar | RigidVehicle):
         if lane_y is None:
             lane_y = 0.5 * bridge.width
         return [Placement(vehicle, float(lane_y), 0.0)]
@@ -164,6 +235,41 @@ def _placements(vehicle, lane_y, bridge) -> list[Placement]:
 
 def _weight(vehicle) -> float:
     return float(vehicle.weight)
+
+
+@dataclass
+class _Contact:
+    """One contact point: a wheel of a multi-DOF vehicle or a single-contact vehicle."""
+
+    vehicle: int
+    offset: float  # behind the vehicle's front axle [m], <= 0
+    lateral: float  # from the lane line [m], + left
+    load: float  # static load [N]
+    axle: int = 0
+    stiffness: float = 0.0
+    damping: float = 0.0
+    coupling: np.ndarray | None = None  # tyre's upper end in the vehicle's own DOFs
+
+
+def _contact_points(placements: Sequence[Placement]) -> list[_Contact]:
+    out = []
+    for i, place in enumerate(placements):
+        veh = place.vehicle
+        if isinstance(veh, MULTI_DOF):
+            offsets = veh.wheel_offsets_from_front
+            for w, (wheel, g, load) in enumerate(zip(veh.wheels, veh.wheel_coupling,
+                                                     veh.static_wheel_loads, strict=True)):
+                out.append(_Contact(i, float(offsets[w]), wheel.lateral, float(load),
+                                    wheel.axle, wheel.stiffness, wheel.damping, g))
+        else:
+            out.append(_Contact(i, 0.0, 0.0, _weight(veh)))
+    return out
+
+
+def _rear_start(placements: Sequence[Placement], approach: float) -> float:
+    """``x`` of the rearmost wheel at ``t = 0`` [m]."""
+    return float(min(placements[c.vehicle].entry_x - approach + c.offset
+                     for c in _contact_points(placements)))
 
 
 def _outputs(bridge, nodes, points, lane_y_default):
@@ -215,7 +321,8 @@ def static_response(bridge, placements: Sequence[Placement], positions: np.ndarr
     Parameters
     ----------
     positions : ndarray (nt, n_vehicles)
-        Vehicle positions ``x`` [m]; vehicles off the deck carry no load.
+        Vehicle positions ``x`` [m] (a multi-axle vehicle's front axle; its wheels carry
+        their static wheel loads); wheels off the deck carry no load.
     out_dofs, out_values : ndarray (n_outputs, k)
         Output rows (free dof indices and weights).
 
@@ -229,17 +336,25 @@ def static_response(bridge, placements: Sequence[Placement], positions: np.ndarr
         np.add.at(rhs[:, o], out_dofs[o], out_values[o])
     influence = spla.splu(bridge.stiffness.tocsc()).solve(rhs)  # (n_dof, n_out), K symmetric
     static = np.zeros((positions.shape[0], out_dofs.shape[0]))
-    for i, place in enumerate(placements):
-        x = positions[:, i]
+    for c in _contact_points(placements):
+        x = _snap(positions[:, c.vehicle] + c.offset, bridge.length)
         on = (x >= 0.0) & (x <= bridge.length)
         if not np.any(on):
             continue
-        d, v, _, _ = bridge.shape_rows(x[on], np.full(on.sum(), place.lane_y))
+        y = placements[c.vehicle].lane_y + c.lateral
+        d, v, _, _ = bridge.shape_rows(x[on], np.full(on.sum(), y))
         line = np.zeros((on.sum(), out_dofs.shape[0]))
         for j in range(d.shape[1]):
             line += v[:, j, None] * influence[d[:, j]]
-        static[on] -= _weight(place.vehicle) * line
+        static[on] -= c.load * line
     return static
+
+
+def _snap(x: np.ndarray, length: float) -> np.ndarray:
+    """Snap rounding noise so a wheel due at ``x = L`` is exactly there."""
+    x = np.array(x, dtype=float)
+    x[np.abs(x - length) < 1e-9 * length] = length
+    return x
 
 
 def _check_dt(dt: float, placements, speed: float, f_road: float | None) -> None:
@@ -251,6 +366,14 @@ def _check_dt(dt: float, placements, speed: float, f_road: float | None) -> None
                 raise ValueError(
                     f"time step dt = {dt:.4g} s under-resolves the vehicle frequency "
                     f"{veh.frequency_hz:.3g} Hz: need dt <= T/{MIN_STEPS_PER_PERIOD} = "
+                    f"{limit:.4g} s")
+        elif isinstance(veh, MULTI_DOF):
+            f_top = float(veh.natural_frequencies_hz.max())
+            limit = 1.0 / f_top / MIN_STEPS_PER_PERIOD
+            if dt > limit * (1 + 1e-12):
+                raise ValueError(
+                    f"time step dt = {dt:.4g} s under-resolves the vehicle frequency "
+                    f"{f_top:.3g} Hz (its highest): need dt <= T/{MIN_STEPS_PER_PERIOD} = "
                     f"{limit:.4g} s")
     if f_road is not None:
         limit = 1.0 / (speed * f_road) / MIN_STEPS_PER_PERIOD
@@ -266,6 +389,9 @@ def _default_dt(bridge, placements, speed, f_road, crossing_time) -> float:
     for place in placements:
         if isinstance(place.vehicle, Oscillator):
             candidates.append(2 * np.pi / place.vehicle.natural_frequency
+                              / DEFAULT_STEPS_PER_PERIOD)
+        elif isinstance(place.vehicle, MULTI_DOF):
+            candidates.append(1.0 / float(place.vehicle.natural_frequencies_hz.max())
                               / DEFAULT_STEPS_PER_PERIOD)
     if f_road is not None:
         candidates.append(1.0 / (speed * f_road) / DEFAULT_STEPS_PER_PERIOD)
@@ -359,7 +485,7 @@ def default_dt(bridge, vehicle, *, speed: float, lane_y: float | None = None,
     a whole number of steps.
     """
     placements = _placements(vehicle, lane_y, bridge)
-    rear = min(p.entry_x - approach for p in placements)
+    rear = _rear_start(placements, approach)
     crossing_time = (bridge.length - rear) / speed
     dt = _default_dt(bridge, placements, speed, f_road, crossing_time)
     return crossing_time / int(np.ceil(crossing_time / dt - 1e-9))
@@ -374,7 +500,7 @@ def crossing(
     *,
     speed: float,
     lane_y: float | None = None,
-    profile: Profiles | None = None,
+    profile: Profiles | TrackProfiles | None = None,
     dt: float | None = None,
     n_modes: int | None = None,
     nodes: Sequence[int] | None = None,
@@ -382,6 +508,7 @@ def crossing(
     approach: float = 0.0,
     free_time: float = 0.0,
     kinematics: bool = False,
+    contact: str = "linear",
 ) -> Crossing:
     """Simulate one crossing for every roughness sample at once (paper eqs. 4-9).
 
@@ -389,21 +516,28 @@ def crossing(
     ----------
     bridge : bvi_nb.bridges.Bridge
         Beam or slab-girder bridge.
-    vehicle : MovingForce, MovingMass, Oscillator or list of (vehicle, lane_y, entry_x)
-        One vehicle (on lane ``lane_y``, entering at ``x = 0``) or several; ``entry_x`` [m]
-        is each vehicle's position at ``t = 0`` (<= 0) before the approach is added.
+    vehicle : vehicle or list of (vehicle, lane_y, entry_x)
+        One vehicle (``MovingForce``, ``MovingMass``, ``Oscillator``, ``QuarterCar`` or
+        ``RigidVehicle``, on lane ``lane_y``, entering at ``x = 0``) or several (a convoy
+        in one lane, vehicles side by side in several); ``entry_x`` [m] is each vehicle's
+        position (its front axle) at ``t = 0`` (<= 0) before the approach is added.
     speed : float
         Common speed ``v`` [m/s], > 0.
     lane_y : float, optional
         Lane of a single vehicle [m]; default the deck centre line (ignored for beams).
-    profile : Profiles, optional
+    profile : Profiles or TrackProfiles, optional
         Roughness samples (``None`` = smooth surface); all samples are carried in one
-        batched march. Read at the distance travelled from the rearmost vehicle's start.
+        batched march. Read at the distance travelled from the rearmost wheel's start.
+        With :class:`~bvi_nb.roughness.TrackProfiles` a wheel left of its lane line
+        (``lateral > 0``) reads the left track, one right of it the right track, and a
+        wheel on the lane line the left track; with one :class:`Profiles` every wheel
+        reads the same road.
     dt : float, optional
-        Time step [s]; default 1/20 of the shortest of the vehicle period and the period of
-        the highest roughness frequency at this speed (and at most 1/50 of the bridge's
-        first period and 1/200 of the crossing). Rounded down so the crossing is a whole
-        number of steps. Must resolve both with at least 10 steps per period.
+        Time step [s]; default 1/20 of the shortest of the vehicle periods (all natural
+        periods of a multi-DOF vehicle) and the period of the highest roughness frequency at
+        this speed (and at most 1/50 of the bridge's first period and 1/200 of the
+        crossing). Rounded down so the crossing is a whole number of steps. Must resolve
+        both with at least 10 steps per period.
     n_modes : int, optional
         Number of bridge modes retained; ``None`` = all (the full FE model).
     nodes : sequence of int, optional
@@ -415,9 +549,14 @@ def crossing(
         Approach length before the bridge [m] over which the vehicle already rides the
         rough road (bridge at rest).
     free_time : float
-        Free-vibration time after the last vehicle leaves [s].
+        Free-vibration time after the last wheel leaves [s].
     kinematics : bool
         Also return bridge velocity and acceleration at the outputs.
+    contact : {"linear", "unilateral"}
+        ``"linear"`` (the paper's model): a tyre may pull (a :class:`TensileContactWarning`
+        is issued once when a tyre force goes tensile). ``"unilateral"``: a tyre force
+        that would be tensile is zero, the wheel flies and lands again (oscillators and
+        multi-DOF vehicles; a moving mass cannot leave the surface in this model).
 
     Returns
     -------
@@ -429,18 +568,25 @@ def crossing(
         raise ValueError(f"approach must be >= 0 m, got {approach}")
     if not np.isfinite(free_time) or free_time < 0:
         raise ValueError(f"free_time must be >= 0 s, got {free_time}")
+    if contact not in CONTACT_MODELS:
+        raise ValueError(f"contact must be one of {CONTACT_MODELS}, got {contact!r}")
     placements = _placements(vehicle, lane_y, bridge)
-    for place in placements:
-        bridge.check_lane(place.lane_y)
-    if profile is not None and not isinstance(profile, Profiles):
-        raise ValueError("profile must be a bvi_nb.roughness.Profiles (or None for smooth)")
+    contacts = _contact_points(placements)
+    for c in contacts:
+        bridge.check_lane(placements[c.vehicle].lane_y + c.lateral)
+    if profile is not None and not isinstance(profile, Profiles | TrackProfiles):
+        raise ValueError("profile must be a bvi_nb.roughness.Profiles or TrackProfiles "
+                         "(or None for smooth)")
+    if contact == "unilateral" and any(isinstance(p.vehicle, MovingMass) for p in placements):
+        raise ValueError("contact='unilateral' needs vehicles with a suspension: a MovingMass "
+                         "cannot leave the surface in this model")
 
     length = float(bridge.length)
     start_x = np.array([p.entry_x - approach for p in placements])
-    rear = float(start_x.min())
+    rear = _rear_start(placements, approach)
     crossing_time = (length - rear) / speed
     f_road = None
-    if profile is not None and np.any(profile.elevation != 0.0):
+    if profile is not None and _has_roughness(profile):
         f_road = profile.highest_frequency
     if dt is None:
         dt = _default_dt(bridge, placements, speed, f_road, crossing_time)
@@ -455,26 +601,12 @@ def crossing(
     positions = start_x[None, :] + speed * t[:, None]  # (nt, n_veh)
     # snap rounding noise so the rearmost vehicle is exactly at x = L at the last crossing step
     positions[np.abs(positions - length) < 1e-9 * length] = length
-
-    # road input per vehicle: r, r', r'' at the distance travelled (held after exit)
-    travelled = np.minimum(positions, length) - rear
+    wheel_x = np.stack([_snap(positions[:, c.vehicle] + c.offset, length) for c in contacts],
+                       axis=1)  # (nt, n_contacts)
     n_samples = 1 if profile is None else profile.n_samples
     n_veh = len(placements)
-    road = np.zeros((3, n_samples, nt, n_veh))
-    if profile is not None:
-        need = travelled.max()
-        if profile.x[0] + need > profile.x[-1] + 1e-9 * max(1.0, need):
-            raise ValueError(
-                f"the roughness profile ({profile.length:.3f} m) is shorter than the path "
-                f"({need:.3f} m = approach + rearmost entry offset + span)")
-        for i in range(n_veh):
-            s = profile.x[0] + travelled[:, i]
-            road[0, :, :, i], road[1, :, :, i] = profile.at(s)
-            if isinstance(placements[i].vehicle, MovingMass):
-                road[2, :, :, i] = profile.curvature(s)
-            exited = positions[:, i] > length
-            road[1, :, exited, i] = 0.0
-            road[2, :, exited, i] = 0.0
+    n_con = len(contacts)
+    road = _road_inputs(profile, placements, contacts, wheel_x, length, rear, n_samples)
 
     # bridge in modal coordinates
     n_dof = bridge.n_dof
@@ -491,20 +623,29 @@ def crossing(
     out_rows = _rows_in_modes(phi, out_dofs, out_values)  # (n_out, n_q)
     static = static_response(bridge, placements, positions, out_dofs, out_values)
 
-    # contact rows in modal coordinates per vehicle and step: N, N_x, N_xx (nt, n_q)
-    contact = np.zeros((n_veh, 3, nt, n_q))
-    for i, place in enumerate(placements):
-        x = positions[:, i]
+    # contact rows in modal coordinates per contact and step: N, N_x, N_xx (nt, n_q)
+    contact_rows = np.zeros((n_con, 3, nt, n_q))
+    for ci, c in enumerate(contacts):
+        x = wheel_x[:, ci]
         on = (x >= 0.0) & (x <= length)
         if np.any(on):
-            d, v, vx, vxx = bridge.shape_rows(x[on], np.full(on.sum(), place.lane_y))
-            contact[i, 0, on] = _rows_in_modes(phi, d, v)
-            contact[i, 1, on] = _rows_in_modes(phi, d, vx)
-            contact[i, 2, on] = _rows_in_modes(phi, d, vxx)
+            y = placements[c.vehicle].lane_y + c.lateral
+            d, v, vx, vxx = bridge.shape_rows(x[on], np.full(on.sum(), y))
+            contact_rows[ci, 0, on] = _rows_in_modes(phi, d, v)
+            contact_rows[ci, 1, on] = _rows_in_modes(phi, d, vx)
+            contact_rows[ci, 2, on] = _rows_in_modes(phi, d, vxx)
+    first = {}
+    for ci, c in enumerate(contacts):
+        first.setdefault(c.vehicle, ci)
 
     oscillators = [i for i, p in enumerate(placements) if isinstance(p.vehicle, Oscillator)]
     osc_index = {i: n_q + j for j, i in enumerate(oscillators)}
     n_z = n_q + len(oscillators)
+    multi = [i for i, p in enumerate(placements) if isinstance(p.vehicle, MULTI_DOF)]
+    dof_start = {}
+    for i in multi:
+        dof_start[i] = n_z
+        n_z += placements[i].vehicle.n_dof
 
     def embed(row: np.ndarray) -> np.ndarray:
         out = np.zeros(n_z)
@@ -528,14 +669,20 @@ def crossing(
     a4, a5 = gamma / beta - 1, dt / 2 * (gamma / beta - 2)
     a6, a7 = dt * (1 - gamma), gamma * dt
 
+    # multi-DOF vehicles: dense blocks as diagonal + unit-row terms, tyres' coupling vectors
+    blocks = _VehicleBlocks(placements, multi, dof_start, contacts, n_z, a1)
+    blocks.fill_diagonals(diag_m, diag_c, diag_k)
+
     def operators(step: int):
         """M, C, K at a step as (diag, [u], [v]) lists, and the deterministic load."""
         terms = {"m": ([], []), "c": ([], []), "k": ([], []), "eff": ([], [])}
         load = np.zeros(n_z)
         for i, place in enumerate(placements):
             veh = place.vehicle
-            n = embed(contact[i, 0, step])
-            nx = embed(contact[i, 1, step])
+            if isinstance(veh, MULTI_DOF):
+                continue
+            n = embed(contact_rows[first[i], 0, step])
+            nx = embed(contact_rows[first[i], 1, step])
             if not (np.any(n) or np.any(nx)):  # off the deck (at a support N = 0, N_x != 0)
                 continue
             if isinstance(veh, Oscillator):
@@ -551,7 +698,7 @@ def crossing(
                                              + veh.damping * speed * nx)])
                 load -= veh.mass * GRAVITY * n
             elif isinstance(veh, MovingMass):
-                nxx = embed(contact[i, 2, step])
+                nxx = embed(contact_rows[first[i], 2, step])
                 terms["m"][0].append(n)
                 terms["m"][1].append(veh.mass * n)
                 terms["c"][0].append(n)
@@ -564,25 +711,31 @@ def crossing(
                 load -= veh.mass * GRAVITY * n
             else:
                 load -= veh.weight * n
+        if multi:
+            blocks.add_terms(terms, load, contact_rows[:, :2, step], embed, speed)
         return terms, load
 
     def add_sample_load(rhs: np.ndarray, step: int) -> None:
         """Add the roughness part of the load to ``rhs`` (n_samples, n_z) in place."""
         for i, place in enumerate(placements):
             veh = place.vehicle
+            ci = first[i]
             if isinstance(veh, Oscillator):
-                rhs[:, osc_index[i]] += (veh.damping * speed * road[1, :, step, i]
-                                         + veh.stiffness * road[0, :, step, i])
-            elif isinstance(veh, MovingMass) and np.any(contact[i, 0, step]):
-                rhs -= (veh.mass * speed**2 * road[2, :, step, i])[:, None] * embed(
-                    contact[i, 0, step])
+                rhs[:, osc_index[i]] += (veh.damping * speed * road[1, :, step, ci]
+                                         + veh.stiffness * road[0, :, step, ci])
+            elif isinstance(veh, MovingMass) and np.any(contact_rows[ci, 0, step]):
+                rhs -= (veh.mass * speed**2 * road[2, :, step, ci])[:, None] * embed(
+                    contact_rows[ci, 0, step])
+        if multi:
+            blocks.add_road_load(rhs, road[:2, :, step], contact_rows[:, 0, step], embed, speed)
 
     # initial state
     z = np.zeros((n_samples, n_z))
     zd = np.zeros((n_samples, n_z))
     for i in oscillators:
-        z[:, osc_index[i]] = road[0, :, 0, i]
-        zd[:, osc_index[i]] = speed * road[1, :, 0, i]
+        z[:, osc_index[i]] = road[0, :, 0, first[i]]
+        zd[:, osc_index[i]] = speed * road[1, :, 0, first[i]]
+    blocks.initial_state(z, zd, road[:2, :, 0], speed)
     terms, load = operators(0)
     rhs = load - _LowRank(diag_c, *terms["c"]).apply(zd) - _LowRank(diag_k, *terms["k"]).apply(z)
     add_sample_load(rhs, 0)
@@ -594,6 +747,10 @@ def crossing(
     contact_force = np.empty((n_samples, nt, n_veh))
     veh_disp = np.empty((n_samples, nt, n_veh))
     veh_acc = np.empty((n_samples, nt, n_veh))
+    tyre_force = np.empty((n_samples, nt, n_con))
+    off = np.zeros((n_samples, nt, n_con), dtype=bool)
+    veh_dofs = {i: np.empty((n_samples, nt, placements[i].vehicle.n_dof)) for i in multi}
+    tyres = _Tyres(placements, contacts, first, osc_index, blocks, n_q, n_z, speed, a1)
 
     def record(step: int) -> None:
         q, qd, qdd = z[:, :n_q], zd[:, :n_q], zdd[:, :n_q]
@@ -604,20 +761,36 @@ def crossing(
                 acceleration[:, step, o] = _dot_rows(qdd, out_rows[o])
         for i, place in enumerate(placements):
             veh = place.vehicle
+            ci = first[i]
+            if isinstance(veh, MULTI_DOF):
+                o = dof_start[i]
+                veh_dofs[i][:, step] = z[:, o:o + veh.n_dof]
+                veh_disp[:, step, i] = z[:, o]
+                veh_acc[:, step, i] = zdd[:, o]
+                continue
             if isinstance(veh, Oscillator):
                 veh_disp[:, step, i] = z[:, osc_index[i]]
                 veh_acc[:, step, i] = zdd[:, osc_index[i]]
                 contact_force[:, step, i] = -veh.mass * (GRAVITY + zdd[:, osc_index[i]])
                 continue
-            n, nx, nxx = contact[i, :, step]
-            veh_disp[:, step, i] = _dot_rows(q, n) + road[0, :, step, i]
+            n, nx, nxx = contact_rows[ci, :, step]
+            veh_disp[:, step, i] = _dot_rows(q, n) + road[0, :, step, ci]
             acc = (_dot_rows(qdd, n) + 2 * speed * _dot_rows(qd, nx)
-                   + speed**2 * _dot_rows(q, nxx) + speed**2 * road[2, :, step, i])
+                   + speed**2 * _dot_rows(q, nxx) + speed**2 * road[2, :, step, ci])
             veh_acc[:, step, i] = acc
             if isinstance(veh, MovingMass):
                 contact_force[:, step, i] = -veh.mass * (GRAVITY + acc)
             else:
                 contact_force[:, step, i] = -veh.weight
+        for ci, c in enumerate(contacts):
+            if isinstance(placements[c.vehicle].vehicle, MULTI_DOF):
+                force = tyres.multi_force(ci, z, zd, road[:2, :, step], contact_rows[:, :2, step])
+            else:
+                force = -contact_force[:, step, c.vehicle]
+            tyre_force[:, step, ci] = np.where(off[:, step, ci], 0.0, force)
+        for i in multi:
+            contact_force[:, step, i] = -tyre_force[:, step, [ci for ci, c in enumerate(contacts)
+                                                               if c.vehicle == i]].sum(axis=1)
 
     record(0)
     # Newmark right-hand side M (a0 z + a2 z' + a3 z'') + C (a1 z + a4 z' + a5 z''): the
@@ -640,7 +813,12 @@ def crossing(
                         + c2 * _LowRank._coef(zdd, v))
                 _LowRank._add(rhs, coef, u)
         add_sample_load(rhs, step)
-        z_new = _LowRank(diag_eff, *terms["eff"]).solver()(rhs)
+        solve = _LowRank(diag_eff, *terms["eff"]).solver()
+        z_new = solve(rhs)
+        if contact == "unilateral" and tyres.active:
+            zd_trial = a1 * (z_new - z) - a4 * zd - a5 * zdd
+            z_new, off[:, step] = tyres.release(z_new, zd_trial, solve, road[:2, :, step],
+                                                contact_rows[:, :2, step])
         # z'' = a0 (z_new - z) - a2 z' - a3 z'';  z' += a6 z''_old + a7 z''_new
         zdd_new = np.subtract(z_new, z)
         zdd_new *= a0
@@ -655,10 +833,262 @@ def crossing(
         z, zdd = z_new, zdd_new
         record(step)
 
+    tensile = off if contact == "unilateral" else tyre_force < 0
+    if contact == "linear" and np.any(tensile):
+        warnings.warn(
+            "a tyre force went tensile (the wheel pulls the deck down) with contact='linear'; "
+            "use contact='unilateral' to let wheels lift off", TensileContactWarning,
+            stacklevel=2)
+    dofs = tuple(veh_dofs[i] if i in veh_dofs else (
+        veh_disp[:, :, i:i + 1] if isinstance(placements[i].vehicle, Oscillator)
+        else np.empty((n_samples, nt, 0))) for i in range(n_veh))
     return Crossing(
         t=t, displacement=displacement, static=static, contact_force=contact_force,
         vehicle_displacement=veh_disp, vehicle_acceleration=veh_acc,
         vehicle_position=positions, output_labels=labels, output_xy=out_xy, dt=float(dt),
         speed=float(speed), n_modes=n_q, velocity=velocity, acceleration=acceleration,
         info={"n_dof": n_dof, "approach": float(approach), "free_time": n_free * dt},
+        tyre_force=tyre_force, static_wheel_load=np.array([c.load for c in contacts]),
+        wheel_vehicle=np.array([c.vehicle for c in contacts], dtype=int),
+        wheel_axle=np.array([c.axle for c in contacts], dtype=int), wheel_position=wheel_x,
+        vehicle_dofs=dofs, lift_off=tensile.mean(axis=1), contact=contact,
     )
+
+
+def _has_roughness(profile) -> bool:
+    if isinstance(profile, TrackProfiles):
+        return bool(np.any(profile.left.elevation != 0.0)
+                    or np.any(profile.right.elevation != 0.0))
+    return bool(np.any(profile.elevation != 0.0))
+
+
+def _road_inputs(profile, placements, contacts, wheel_x, length, rear, n_samples):
+    """Road input per contact: r, r', r'' at the distance travelled (held after exit).
+
+    Returns an array (3, n_samples, nt, n_contacts).
+    """
+    nt, n_con = wheel_x.shape
+    road = np.zeros((3, n_samples, nt, n_con))
+    if profile is None:
+        return road
+    travelled = np.minimum(wheel_x, length) - rear
+    need = travelled.max()
+    if profile.x[0] + need > profile.x[-1] + 1e-9 * max(1.0, need):
+        raise ValueError(
+            f"the roughness profile ({profile.length:.3f} m) is shorter than the path "
+            f"({need:.3f} m = approach + rearmost entry offset + span)")
+    for ci, c in enumerate(contacts):
+        track = profile
+        if isinstance(profile, TrackProfiles):
+            track = profile.right if c.lateral < 0 else profile.left
+        s = track.x[0] + travelled[:, ci]
+        road[0, :, :, ci], road[1, :, :, ci] = track.at(s)
+        if isinstance(placements[c.vehicle].vehicle, MovingMass):
+            road[2, :, :, ci] = track.curvature(s)
+        exited = wheel_x[:, ci] > length
+        road[1, :, exited, ci] = 0.0
+        road[2, :, exited, ci] = 0.0
+    return road
+
+
+class _VehicleBlocks:
+    """The multi-DOF vehicles' part of the coupled matrices.
+
+    A vehicle's own ``M`` (diagonal), ``C`` and ``K`` (small, dense, tyres on rigid ground
+    included) enter as their diagonals plus one unit-row term ``e_j (row_j - diag)^T`` per
+    row; each wheel on the deck adds rank-2 coupling terms with its contact row ``N``::
+
+        C:  N^T c_t (N - G_w)^T            - G_w c_t N^T
+        K:  N^T [k_t (N - G_w) + c_t v N_x]^T - G_w (k_t N + c_t v N_x)^T
+
+    (``G_w`` embedded in the global DOFs), load ``-N^T P_w`` and roughness load
+    ``(k_t r + c_t v r') (G_w - N)``.
+    """
+
+    def __init__(self, placements, multi, dof_start, contacts, n_z, a1):
+        self.rows = {"c": [], "k": [], "eff": []}
+        self.diagonals = []
+        self.wheels = []  # (contact index, k_t, c_t, P, g embedded, nonzero dofs)
+        self.quasi_static = []  # (contact index, vector in z) for the initial state
+        for i in multi:
+            veh = placements[i].vehicle
+            o, n = dof_start[i], veh.n_dof
+            m, c, k = veh.mass_matrix, veh.damping_matrix, veh.stiffness_matrix
+            self.diagonals.append((o, n, np.diag(m), np.diag(c), np.diag(k)))
+            for name, matrix in (("c", c), ("k", k), ("eff", a1 * c + k)):
+                off = matrix - np.diag(np.diag(matrix))
+                for j in range(n):
+                    if np.any(off[j]):
+                        row = np.zeros(n_z)
+                        row[o:o + n] = off[j]
+                        self.rows[name].append((o + j, row))
+            k_inv = np.linalg.pinv(k)
+            for ci, cnt in enumerate(contacts):
+                if cnt.vehicle != i:
+                    continue
+                g = np.zeros(n_z)
+                g[o:o + n] = cnt.coupling
+                self.wheels.append((ci, cnt.stiffness, cnt.damping, cnt.load, g,
+                                    np.flatnonzero(g)))
+                vec = np.zeros(n_z)
+                vec[o:o + n] = k_inv @ (cnt.stiffness * cnt.coupling)
+                self.quasi_static.append((ci, vec))
+        self.a1 = a1
+
+    def fill_diagonals(self, diag_m, diag_c, diag_k) -> None:
+        for o, n, m, c, k in self.diagonals:
+            diag_m[o:o + n] = m
+            diag_c[o:o + n] = c
+            diag_k[o:o + n] = k
+
+    def add_terms(self, terms, load, rows, embed, speed) -> None:
+        """Append the vehicles' and on-deck wheels' terms of a step; ``rows`` (n_con, 2, n_q)."""
+        for name in ("c", "k", "eff"):
+            for j, row in self.rows[name]:
+                terms[name][0].append(j)
+                terms[name][1].append(row)
+        a1 = self.a1
+        for ci, kt, ct, p, g, _ in self.wheels:
+            n = embed(rows[ci, 0])
+            nx = embed(rows[ci, 1])
+            if not (np.any(n) or np.any(nx)):
+                continue
+            if ct:
+                terms["c"][0].extend([n, g])
+                terms["c"][1].extend([ct * (n - g), -ct * n])
+            terms["k"][0].extend([n, g])
+            terms["k"][1].extend([kt * (n - g) + ct * speed * nx, -(kt * n + ct * speed * nx)])
+            terms["eff"][0].extend([n, g])
+            terms["eff"][1].extend([(kt + a1 * ct) * (n - g) + ct * speed * nx,
+                                    -((kt + a1 * ct) * n + ct * speed * nx)])
+            load -= p * n
+
+    def add_road_load(self, rhs, road, rows, embed, speed) -> None:
+        """``road`` (2, n_samples, n_con) r and r'; ``rows`` (n_con, n_q) contact rows N."""
+        for ci, kt, ct, _, g, nz in self.wheels:
+            force = kt * road[0, :, ci] + ct * speed * road[1, :, ci]
+            for j in nz:
+                rhs[:, j] += g[j] * force
+            if np.any(rows[ci]):
+                rhs -= force[:, None] * embed(rows[ci])
+
+    def initial_state(self, z, zd, road, speed) -> None:
+        """Each vehicle in static equilibrium on the road under its wheels (deck at rest)."""
+        for ci, vec in self.quasi_static:
+            z += road[0, :, ci, None] * vec
+            zd += (speed * road[1, :, ci])[:, None] * vec
+
+
+class _Tyres:
+    """Tyre forces and the unilateral contact of oscillators and multi-DOF vehicles.
+
+    Lift-off (``contact="unilateral"``): after the linear solve of a step, a sample whose
+    tyre force ``F_w`` would be tensile gets corrective forces ``lambda_w`` that cancel
+    the tyre forces of the wheels in its off set ``S``. ``F`` is linear in the new
+    displacements (the Newmark velocity is), ``F = F_lin + G lambda`` with
+    ``G[w, w'] = h_w . A^-1 c_w'`` (``h_w`` the gradient of ``F_w``, ``c_w`` the
+    corrective load direction, ``A`` the effective matrix), so ``lambda_S`` solves
+    ``(I - G_SS) lambda_S = F_lin,S``; ``S`` is updated (a wheel leaves it when its
+    ``lambda`` is compressive, joins it when its force turns tensile) until it no longer
+    changes. ``G`` is shared by all samples and each distinct off set is factorised once,
+    so a sample's result does not depend on its batch.
+    """
+
+    def __init__(self, placements, contacts, first, osc_index, blocks, n_q, n_z, speed, a1):
+        self.items = []  # (contact index, kind, data)
+        for i, place in enumerate(placements):
+            if isinstance(place.vehicle, Oscillator):
+                self.items.append((first[i], "osc", (place.vehicle, osc_index[i])))
+        for wheel in blocks.wheels:
+            self.items.append((wheel[0], "tyre", wheel))
+        self.active = bool(self.items)
+        self.n_q, self.n_z, self.speed, self.a1 = n_q, n_z, speed, a1
+
+    def multi_force(self, ci, z, zd, road, rows) -> np.ndarray:
+        """Tyre force of a multi-DOF wheel (compression positive) [N], shape (n_samples,)."""
+        for item in self.items:
+            if item[0] == ci:
+                return self._force(item, z, zd, road, rows)
+        raise KeyError(ci)  # pragma: no cover
+
+    def _force(self, item, z, zd, road, rows) -> np.ndarray:
+        ci, kind, data = item
+        q, qd = z[:, :self.n_q], zd[:, :self.n_q]
+        n, nx = rows[ci]
+        w = _dot_rows(q, n)
+        wd = _dot_rows(qd, n) + self.speed * _dot_rows(q, nx)
+        r, rd = road[0, :, ci], self.speed * road[1, :, ci]
+        if kind == "osc":
+            veh, e = data
+            return (veh.mass * GRAVITY - veh.stiffness * (z[:, e] - w - r)
+                    - veh.damping * (zd[:, e] - wd - rd))
+        _, kt, ct, p, g, _ = data
+        return p + kt * (w + r - _dot_rows(z, g)) + ct * (wd + rd - _dot_rows(zd, g))
+
+    def _gradient(self, item, rows):
+        """``(h, c)``: gradient of the force w.r.t. the new displacements, corrective load."""
+        ci, kind, data = item
+        n = np.zeros(self.n_z)
+        nx = np.zeros(self.n_z)
+        n[:self.n_q], nx[:self.n_q] = rows[ci]
+        if kind == "osc":
+            veh, e = data
+            unit = np.zeros(self.n_z)
+            unit[e] = 1.0
+            return (veh.stiffness + self.a1 * veh.damping) * (n - unit) + (
+                veh.damping * self.speed * nx), -unit
+        _, kt, ct, _, g, _ = data
+        return (kt + self.a1 * ct) * (n - g) + ct * self.speed * nx, n - g
+
+    def release(self, z_new, zd_new, solve, road, rows):
+        """Apply lift-off to a step's solution; return it and the off flags (n_samples, n_con)."""
+        n_samples, n_w = z_new.shape[0], len(self.items)
+        force = np.stack([self._force(it, z_new, zd_new, road, rows) for it in self.items],
+                         axis=1)
+        off_all = np.zeros((n_samples, rows.shape[0]), dtype=bool)
+        need = np.flatnonzero(np.any(force < 0, axis=1))
+        if need.size == 0:
+            return z_new, off_all
+        grads = [self._gradient(it, rows) for it in self.items]
+        h = np.array([gr[0] for gr in grads])
+        y = solve(np.array([gr[1] for gr in grads]))  # A^-1 c_w, (n_w, n_z)
+        coupling = h @ y.T  # G[w, w'] (shared by all samples)
+        lam, off = _active_set(force[need], coupling)
+        corrected = z_new[need]
+        for w in range(n_w):
+            corrected += lam[:, w, None] * y[w]
+        z_new[need] = corrected
+        for w, item in enumerate(self.items):
+            off_all[need, item[0]] = off[:, w]
+        return z_new, off_all
+
+
+def _active_set(force: np.ndarray, coupling: np.ndarray, max_iter: int = 50):
+    """Corrective forces ``lambda`` (n, n_w) and off sets for tensile ``force`` (n, n_w)."""
+    n, n_w = force.shape
+    off = force < 0
+    bits = 1 << np.arange(n_w)
+    lam = np.zeros_like(force)
+    for _ in range(max_iter):
+        lam = np.zeros_like(force)
+        codes = off.astype(np.int64) @ bits
+        for code in np.unique(codes):
+            rows = np.flatnonzero(codes == code)
+            idx = np.flatnonzero(code & bits)
+            if idx.size == 0:
+                continue
+            inv = np.linalg.inv(np.eye(idx.size) - coupling[np.ix_(idx, idx)])
+            f = force[rows][:, idx]
+            for a, wa in enumerate(idx):
+                acc = inv[a, 0] * f[:, 0]
+                for b in range(1, idx.size):
+                    acc = acc + inv[a, b] * f[:, b]
+                lam[rows, wa] = acc
+        new_force = force.copy()
+        for w in range(n_w):
+            new_force += lam[:, w, None] * coupling[None, :, w]
+        new_off = np.where(off, lam < 0, new_force < 0)
+        if np.array_equal(new_off, off):
+            break
+        off = new_off
+    return lam, off

@@ -5,6 +5,24 @@
   including the convective terms of a moving contact point).
 * :class:`Oscillator` -- the single-DOF "moving oscillator" of eq. (5): a mass on a
   spring-damper whose lower end follows the deck surface plus roughness.
+* :class:`QuarterCar` -- body and axle (suspension and tyre), 2 DOFs.
+* :class:`RigidVehicle` -- a rigid body on several :class:`Axle` s: body bounce and pitch
+  (and roll), each axle's bounce (and roll); presets :func:`two_axle_truck` and
+  :func:`hs20_truck`.
+
+The multi-DOF models (:class:`QuarterCar`, :class:`RigidVehicle`) build their own mass,
+damping and stiffness matrices ``M``, ``C``, ``K`` [kg, N s/m, N/m; kg m^2 for rotations]
+with the tyres standing on a rigid level ground, their contact points (:class:`Wheel`:
+offset along travel, transverse offset, tyre stiffness and damping) and the coupling rows
+``G`` (``G[w] @ u`` is the displacement of the tyre's upper end), and their static wheel
+loads from statics of the elastic vehicle on level ground. DOFs are measured from that
+static equilibrium, upward positive; pitch positive nose up, roll positive when the left
+(``+y``) side rises. The tyre force of wheel ``w`` (compression positive) is
+
+    F_w = P_w + k_t,w (w_c + r - G[w] u) + c_t,w (w_c' + r' - G[w] u')
+
+with ``P_w`` the static wheel load, ``w_c`` the deck displacement and ``r`` the roughness
+under the wheel.
 
 A vehicle placed in a crossing is a :class:`Placement` (vehicle, lane ``y`` and entry
 position); :func:`bvi_nb.simulate.crossing` accepts a single vehicle or a list of
@@ -14,10 +32,12 @@ position); :func:`bvi_nb.simulate.crossing` accepts a single vehicle or a list o
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-__all__ = ["GRAVITY", "MovingForce", "MovingMass", "Oscillator", "Placement", "Vehicle"]
+__all__ = ["GRAVITY", "Axle", "MovingForce", "MovingMass", "Oscillator", "Placement",
+           "QuarterCar", "RigidVehicle", "Vehicle", "Wheel", "hs20_truck", "two_axle_truck"]
 
 #: Gravitational acceleration [m/s^2].
 GRAVITY = 9.81
@@ -109,8 +129,405 @@ class Oscillator:
         """``c / (2 sqrt(k m))`` [-]."""
         return float(self.damping / (2 * np.sqrt(self.stiffness * self.mass)))
 
+    @property
+    def natural_frequencies_hz(self) -> np.ndarray:
+        """Undamped natural frequency [Hz], shape (1,) (same interface as the multi-DOF models)."""
+        return np.array([self.frequency_hz])
 
-Vehicle = MovingForce | MovingMass | Oscillator
+
+def _non_negative(name: str, value: float, unit: str) -> None:
+    if not np.isfinite(value) or value < 0:
+        raise ValueError(f"{name} must be >= 0 {unit}, got {value}")
+
+
+@dataclass(frozen=True)
+class Wheel:
+    """A tyre contact point of a multi-DOF vehicle.
+
+    Attributes
+    ----------
+    offset : float
+        Position along the direction of travel relative to the body's centre of mass [m],
+        positive forward.
+    lateral : float
+        Transverse offset from the vehicle's lane line [m], positive to the left (``+y``).
+    stiffness, damping : float
+        Tyre stiffness [N/m] and damping [N s/m] of this wheel.
+    axle : int
+        Index of the axle it belongs to (0 for a quarter car).
+    """
+
+    offset: float
+    lateral: float
+    stiffness: float
+    damping: float
+    axle: int
+
+
+class _MultiDOF:
+    """Shared behaviour of the multi-DOF vehicles; subclasses define :meth:`_assemble`.
+
+    ``_assemble`` returns the DOF labels, the diagonal of ``M``, the suspension springs
+    as ``(stiffness, damping, vector)`` with ``vector @ u`` the spring's extension, the
+    bounce DOFs with their masses (for gravity), and the wheels with their coupling rows.
+    """
+
+    def _assemble(self):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    @cached_property
+    def _parts(self):
+        labels, mass_diag, springs, gravity, wheels, coupling = self._assemble()
+        n = len(labels)
+        stiffness = np.zeros((n, n))
+        damping = np.zeros((n, n))
+        for k, c, s in springs:
+            stiffness += k * np.outer(s, s)
+            damping += c * np.outer(s, s)
+        coupling = np.array(coupling, dtype=float).reshape(len(wheels), n)
+        for wheel, g in zip(wheels, coupling, strict=True):
+            stiffness += wheel.stiffness * np.outer(g, g)
+            damping += wheel.damping * np.outer(g, g)
+        load = np.zeros(n)
+        for index, mass in gravity:
+            load[index] -= mass * GRAVITY
+        static, *_ = np.linalg.lstsq(stiffness, load, rcond=None)
+        if np.abs(stiffness @ static - load).max() > 1e-9 * np.abs(load).max():
+            raise ValueError(
+                "the axles cannot carry the body's weight and its moments (give two axles at "
+                "distinct offsets, or one axle at the centre of mass)")
+        tyre_k = np.array([w.stiffness for w in wheels])
+        loads = -tyre_k * (coupling @ static)
+        if np.any(loads <= 0):
+            raise ValueError(f"a wheel carries no static load ({loads} N): the centre of mass "
+                             "lies outside the axles")
+        for matrix in (stiffness, damping):
+            matrix[:] = 0.5 * (matrix + matrix.T)
+        return {"labels": tuple(labels), "M": np.diag(np.asarray(mass_diag, dtype=float)),
+                "C": damping, "K": stiffness, "G": coupling, "wheels": tuple(wheels),
+                "P": loads, "gravity": load}
+
+    @property
+    def n_dof(self) -> int:
+        """Number of vehicle DOFs."""
+        return len(self._parts["labels"])
+
+    @property
+    def dof_labels(self) -> tuple[str, ...]:
+        """Names of the DOFs, e.g. ``("body bounce", "body pitch", "axle 1 bounce", ...)``."""
+        return self._parts["labels"]
+
+    @property
+    def mass_matrix(self) -> np.ndarray:
+        """``M`` (n_dof, n_dof) [kg, kg m^2] (diagonal), a copy."""
+        return self._parts["M"].copy()
+
+    @property
+    def damping_matrix(self) -> np.ndarray:
+        """``C`` (n_dof, n_dof) [N s/m] of suspension and tyres on rigid ground, a copy."""
+        return self._parts["C"].copy()
+
+    @property
+    def stiffness_matrix(self) -> np.ndarray:
+        """``K`` (n_dof, n_dof) [N/m] of suspension and tyres on rigid ground, a copy."""
+        return self._parts["K"].copy()
+
+    @property
+    def wheels(self) -> tuple[Wheel, ...]:
+        """The contact points, front axle first, left wheel before right."""
+        return self._parts["wheels"]
+
+    @property
+    def wheel_coupling(self) -> np.ndarray:
+        """``G`` (n_wheels, n_dof): ``G[w] @ u`` is the upper end of tyre ``w`` [m], a copy."""
+        return self._parts["G"].copy()
+
+    @property
+    def static_wheel_loads(self) -> np.ndarray:
+        """Static tyre forces on level rigid ground (n_wheels,) [N], compression positive."""
+        return self._parts["P"].copy()
+
+    @property
+    def weight(self) -> float:
+        """Total weight [N] (the sum of the static wheel loads)."""
+        return float(-self._parts["gravity"].sum())
+
+    @property
+    def wheel_offsets_from_front(self) -> np.ndarray:
+        """Each wheel's position behind the front axle (n_wheels,) [m], <= 0."""
+        offsets = np.array([w.offset for w in self.wheels])
+        return offsets - offsets.max()
+
+    @property
+    def natural_frequencies_hz(self) -> np.ndarray:
+        """Undamped natural frequencies on rigid ground [Hz], ascending (zero for a free mode)."""
+        m = np.diag(self._parts["M"])
+        scaled = self._parts["K"] / np.sqrt(np.outer(m, m))
+        eig = np.clip(np.linalg.eigvalsh(scaled), 0.0, None)
+        return np.sqrt(eig) / (2 * np.pi)
+
+
+@dataclass(frozen=True)
+class QuarterCar(_MultiDOF):
+    """Quarter car: a body on a suspension over an axle on a tyre (2 DOFs).
+
+    DOFs ``u = (z_body, z_axle)`` [m] from static equilibrium, upward positive::
+
+        m_b z_b'' + c_s (z_b' - z_a') + k_s (z_b - z_a) = 0
+        m_a z_a'' - c_s (z_b' - z_a') - k_s (z_b - z_a) + c_t (z_a' - w_c' - r')
+                  + k_t (z_a - w_c - r) = 0
+
+    with ``w_c`` the deck displacement under the wheel (zero off the deck) and ``r`` the
+    roughness; the tyre force is ``F = (m_b + m_a) g - k_t (z_a - w_c - r) - c_t (...)``.
+
+    Parameters
+    ----------
+    body_mass, axle_mass : float
+        Sprung and unsprung mass [kg], > 0.
+    suspension_stiffness : float
+        [N/m], > 0.
+    suspension_damping : float
+        [N s/m], >= 0.
+    tyre_stiffness : float
+        [N/m], > 0.
+    tyre_damping : float
+        [N s/m], >= 0.
+    """
+
+    body_mass: float
+    axle_mass: float
+    suspension_stiffness: float
+    suspension_damping: float
+    tyre_stiffness: float
+    tyre_damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        _positive("body_mass", self.body_mass, "kg")
+        _positive("axle_mass", self.axle_mass, "kg")
+        _positive("suspension_stiffness", self.suspension_stiffness, "N/m")
+        _non_negative("suspension_damping", self.suspension_damping, "N s/m")
+        _positive("tyre_stiffness", self.tyre_stiffness, "N/m")
+        _non_negative("tyre_damping", self.tyre_damping, "N s/m")
+
+    def _assemble(self):
+        springs = [(self.suspension_stiffness, self.suspension_damping, np.array([1.0, -1.0]))]
+        wheels = [Wheel(0.0, 0.0, self.tyre_stiffness, self.tyre_damping, 0)]
+        return (("body bounce", "axle bounce"), (self.body_mass, self.axle_mass), springs,
+                ((0, self.body_mass), (1, self.axle_mass)), wheels, [[0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class Axle:
+    """One axle of a :class:`RigidVehicle` (stiffness and damping are the axle's totals).
+
+    Parameters
+    ----------
+    offset : float
+        Position along the direction of travel relative to the body's centre of mass [m],
+        positive forward.
+    mass : float
+        Unsprung mass [kg], > 0.
+    suspension_stiffness : float
+        Total suspension stiffness of the axle [N/m], > 0 (half per side with a track).
+    suspension_damping : float
+        Total suspension damping [N s/m], >= 0.
+    tyre_stiffness : float
+        Total tyre stiffness [N/m], > 0 (half per wheel with a track).
+    tyre_damping : float
+        Total tyre damping [N s/m], >= 0.
+    track : float, optional
+        Distance between the left and right wheels [m], > 0; ``None`` = one wheel on the
+        lane line. The suspension acts at the wheels' lateral positions.
+    roll_inertia : float, optional
+        Axle roll inertia [kg m^2] (used when the vehicle has roll); default
+        ``mass (track/2)^2``, the unsprung mass lumped at the wheels (our assumption).
+    """
+
+    offset: float
+    mass: float
+    suspension_stiffness: float
+    suspension_damping: float
+    tyre_stiffness: float
+    tyre_damping: float = 0.0
+    track: float | None = None
+    roll_inertia: float | None = None
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.offset):
+            raise ValueError(f"offset must be finite [m], got {self.offset}")
+        _positive("mass", self.mass, "kg")
+        _positive("suspension_stiffness", self.suspension_stiffness, "N/m")
+        _non_negative("suspension_damping", self.suspension_damping, "N s/m")
+        _positive("tyre_stiffness", self.tyre_stiffness, "N/m")
+        _non_negative("tyre_damping", self.tyre_damping, "N s/m")
+        if self.track is not None:
+            _positive("track", self.track, "m")
+        if self.roll_inertia is not None:
+            if self.track is None:
+                raise ValueError("roll_inertia needs a track (two wheels)")
+            _positive("roll_inertia", self.roll_inertia, "kg m^2")
+
+    @property
+    def axle_roll_inertia(self) -> float:
+        """Roll inertia used with roll [kg m^2]."""
+        if self.roll_inertia is not None:
+            return float(self.roll_inertia)
+        return float(self.mass * (0.5 * self.track) ** 2)
+
+
+@dataclass(frozen=True)
+class RigidVehicle(_MultiDOF):
+    """A rigid body on axles: bounce and pitch (and roll), plus each axle's bounce (and roll).
+
+    DOFs, in order: body bounce ``z`` [m], body pitch ``theta`` [rad] (nose up), body roll
+    ``phi`` [rad] when ``roll_inertia`` is given, then per axle its bounce ``z_i`` and, with
+    roll, its roll ``phi_i``. The body point above axle ``i`` and side ``e`` (``+-track/2``,
+    or 0) moves by ``z + a_i theta + e phi``; the suspension (stiffness ``k_s,i``, halved per
+    side with a track) connects it to ``z_i + e phi_i``; tyre ``(i, e)`` (``k_t,i``, halved
+    per wheel) stands under ``z_i + e phi_i``. Without roll an axle with a track is rigid in
+    roll: both its wheels hang under ``z_i`` and read their own (left/right) roughness. A
+    half car is two axles without tracks.
+
+    Parameters
+    ----------
+    body_mass : float
+        Sprung mass [kg], > 0.
+    pitch_inertia : float
+        Body pitch inertia about its centre of mass [kg m^2], > 0.
+    axles : sequence of Axle
+        Front to rear or in any order; the front axle is the one with the largest offset.
+    roll_inertia : float, optional
+        Body roll inertia [kg m^2]; with it every axle needs a ``track``.
+    """
+
+    body_mass: float
+    pitch_inertia: float
+    axles: tuple[Axle, ...]
+    roll_inertia: float | None = None
+
+    def __post_init__(self) -> None:
+        _positive("body_mass", self.body_mass, "kg")
+        _positive("pitch_inertia", self.pitch_inertia, "kg m^2")
+        axles = tuple(self.axles) if not isinstance(self.axles, Axle) else (self.axles,)
+        if not axles or not all(isinstance(a, Axle) for a in axles):
+            raise ValueError("axles must be a non-empty sequence of Axle")
+        object.__setattr__(self, "axles", axles)
+        if self.roll_inertia is not None:
+            _positive("roll_inertia", self.roll_inertia, "kg m^2")
+            if any(a.track is None for a in axles):
+                raise ValueError("roll_inertia needs a track on every axle")
+        self._parts  # noqa: B018 - statics checked now, before any simulation
+
+    @property
+    def has_roll(self) -> bool:
+        """Whether body and axles roll."""
+        return self.roll_inertia is not None
+
+    def _assemble(self):
+        roll = self.has_roll
+        labels = ["body bounce", "body pitch"] + (["body roll"] if roll else [])
+        mass = [self.body_mass, self.pitch_inertia] + ([self.roll_inertia] if roll else [])
+        gravity = [(0, self.body_mass)]
+        index = []
+        for i, axle in enumerate(self.axles, start=1):
+            index.append(len(labels))
+            labels.append(f"axle {i} bounce")
+            mass.append(axle.mass)
+            gravity.append((len(labels) - 1, axle.mass))
+            if roll:
+                labels.append(f"axle {i} roll")
+                mass.append(axle.axle_roll_inertia)
+        n = len(labels)
+        springs, wheels, coupling = [], [], []
+        for i, (axle, j) in enumerate(zip(self.axles, index, strict=True)):
+            sides = (0.0,) if axle.track is None else (0.5 * axle.track, -0.5 * axle.track)
+            share = 1.0 / len(sides)
+            for e in (sides if roll else (0.0,)):
+                s = np.zeros(n)
+                s[0], s[1], s[j] = 1.0, axle.offset, -1.0
+                if roll:
+                    s[2], s[j + 1] = e, -e
+                k_share = share if roll else 1.0
+                springs.append((k_share * axle.suspension_stiffness,
+                                k_share * axle.suspension_damping, s))
+            for e in sides:
+                g = np.zeros(n)
+                g[j] = 1.0
+                if roll:
+                    g[j + 1] = e
+                wheels.append(Wheel(axle.offset, e, share * axle.tyre_stiffness,
+                                    share * axle.tyre_damping, i))
+                coupling.append(g)
+        return tuple(labels), mass, springs, gravity, wheels, coupling
+
+
+def two_axle_truck(*, roll: bool = False) -> RigidVehicle:
+    """A two-axle rigid truck (about 176 kN), 6 DOFs (10 with ``roll=True``).
+
+    Body 16 200 kg, pitch inertia 93 457 kg m^2; wheelbase 5.5 m with the centre of mass
+    3.72 m behind the front axle (front/rear static loads about 31 / 69 %); axle masses
+    700 / 1 100 kg; suspension 4.0e5 / 1.0e6 N/m and 1.0e4 N s/m; tyres 1.75e6 / 3.5e6 N/m.
+    These are the values of the two-axle truck model used in the bridge-interaction studies
+    of Harris, OBrien & González (2007, Eng. Struct. 29(11) 2890-2899) and Cantero et al.,
+    quoted from memory and not checked against the original tables: treat them as a
+    representative truck (our assumption). With ``roll``: track 2.0 m, body roll inertia
+    2.0e4 kg m^2 (our assumption).
+    """
+    track = 2.0 if roll else None
+    axles = (Axle(3.72, 700.0, 4.0e5, 1.0e4, 1.75e6, track=track),
+             Axle(3.72 - 5.5, 1100.0, 1.0e6, 1.0e4, 3.5e6, track=track))
+    return RigidVehicle(16200.0, 93457.0, axles, roll_inertia=2.0e4 if roll else None)
+
+
+#: AASHTO HS20-44 design truck: axle loads [N] front to rear and axle spacings [m].
+HS20_AXLE_LOADS = (35.6e3, 142.3e3, 142.3e3)
+HS20_SPACINGS = (4.27, 4.27)
+#: AASHTO wheel gauge [m] (6 ft).
+HS20_TRACK = 1.83
+
+
+def hs20_truck(*, roll: bool = False, body_frequency_hz: float = 2.0,
+               damping_ratio: float = 0.1) -> RigidVehicle:
+    """A three-axle rigid truck with the AASHTO HS20-44 axle loads and spacings.
+
+    Loads 35.6 / 142.3 / 142.3 kN (8 / 32 / 32 kip), spacings 4.27 m (14 ft, the minimum
+    rear spacing, which governs most spans), wheel gauge 1.83 m (6 ft): AASHTO Standard
+    Specifications for Highway Bridges, HS20-44 truck. AASHTO gives no dynamic
+    properties; the rest is **our assumption**: axle masses 600 / 1 000 / 1 000 kg,
+    suspensions and tyres proportional to the static loads they carry with equal static
+    deflections (tyres 15 mm), so the body sits level and the wheel loads are exactly the
+    AASHTO loads; total deflection set by ``body_frequency_hz`` (about the body bounce
+    frequency); suspension damping ``damping_ratio`` of critical for the load each
+    carries; body pitch radius of gyration 3.0 m, roll inertia (``roll=True``) with a 0.8 m
+    radius of gyration. The real HS20 truck is a tractor and semi-trailer; here it is one
+    rigid body, a common simplification.
+    """
+    _positive("body_frequency_hz", body_frequency_hz, "Hz")
+    if not 0 <= damping_ratio < 1:
+        raise ValueError(f"damping_ratio must be in [0, 1), got {damping_ratio}")
+    axle_mass = (600.0, 1000.0, 1000.0)
+    x = -np.concatenate([[0.0], np.cumsum(HS20_SPACINGS)])  # behind the front axle [m]
+    body_share = np.array(HS20_AXLE_LOADS) - GRAVITY * np.array(axle_mass)  # [N]
+    x_cm = float(np.sum(body_share * x) / body_share.sum())
+    body_mass = float(body_share.sum() / GRAVITY)
+    tyre_deflection = 0.015
+    total = GRAVITY / (2 * np.pi * body_frequency_hz) ** 2
+    if total <= tyre_deflection:
+        raise ValueError(f"body_frequency_hz {body_frequency_hz} Hz is too high for 15 mm "
+                         "tyre deflection")
+    track = HS20_TRACK if roll else None
+    axles = []
+    for i in range(3):
+        k_s = body_share[i] / (total - tyre_deflection)
+        c_s = 2 * damping_ratio * np.sqrt(k_s * body_share[i] / GRAVITY)
+        axles.append(Axle(x[i] - x_cm, axle_mass[i], float(k_s), float(c_s),
+                          HS20_AXLE_LOADS[i] / tyre_deflection, track=track))
+    return RigidVehicle(body_mass, body_mass * 3.0**2, tuple(axles),
+                        roll_inertia=body_mass * 0.8**2 if roll else None)
+
+Vehicle = MovingForce | MovingMass | Oscillator | QuarterCar | RigidVehicle
+#: Vehicles with tyres and their own DOFs (built from M, C, K and wheels).
+MULTI_DOF = (QuarterCar, RigidVehicle)
 
 
 @dataclass(frozen=True)
@@ -119,12 +536,13 @@ class Placement:
 
     Parameters
     ----------
-    vehicle : MovingForce, MovingMass or Oscillator
+    vehicle : MovingForce, MovingMass, Oscillator, QuarterCar or RigidVehicle
     lane_y : float
         Transverse position of its path [m] (ignored on a beam bridge).
     entry_x : float
         Position along the bridge at ``t = 0`` before any approach length is added [m];
-        ``<= 0`` (0 = at the left support; negative = behind it, entering later).
+        ``<= 0`` (0 = at the left support; negative = behind it, entering later). A
+        multi-axle vehicle's position is its front axle; its other axles start behind.
     """
 
     vehicle: Vehicle
@@ -132,10 +550,11 @@ class Placement:
     entry_x: float = 0.0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.vehicle, MovingForce | MovingMass | Oscillator):
+        if not isinstance(self.vehicle, MovingForce | MovingMass | Oscillator | QuarterCar
+                          | RigidVehicle):
             raise ValueError(
-                f"vehicle must be a MovingForce, MovingMass or Oscillator, got "
-                f"{type(self.vehicle).__name__}")
+                f"vehicle must be a MovingForce, MovingMass, Oscillator, QuarterCar or "
+                f"RigidVehicle, got {type(self.vehicle).__name__}")
         if not np.isfinite(self.entry_x) or self.entry_x > 0:
             raise ValueError(
                 f"entry_x must be <= 0 m (vehicles start at or behind the left support, "
