@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .roughness import sample
-from .simulate import crossing, default_dt
-from .vehicles import MovingForce, MovingMass, Oscillator, Placement
+from .roughness import sample, sample_tracks
+from .simulate import _placements, _rear_start, crossing, default_dt
+from .vehicles import MULTI_DOF, Placement
 
 __all__ = ["MonteCarloResult", "run", "load", "describe"]
 
@@ -63,6 +63,10 @@ class MonteCarloResult:
     output_labels : tuple of str
     inputs : dict
         JSON-serialisable description of everything that produced the result.
+    lift_off : ndarray (n_samples, n_wheels) or None
+        Per sample the fraction of time each wheel was off the surface
+        (``contact="unilateral"``) or had a tensile tyre force (``"linear"``); see
+        :attr:`bvi_nb.simulate.Crossing.lift_off`.
     """
 
     t: np.ndarray
@@ -74,11 +78,18 @@ class MonteCarloResult:
     static: np.ndarray
     output_labels: tuple[str, ...]
     inputs: dict = field(default_factory=dict)
+    lift_off: np.ndarray | None = None
 
     @property
     def n_samples(self) -> int:
         """Number of roughness samples."""
         return self.daf.shape[0]
+
+    def lift_off_fraction(self) -> float:
+        """Fraction of the samples in which any wheel lifted off (or pulled, if linear)."""
+        if self.lift_off is None:
+            raise ValueError("this result has no lift-off record")
+        return float(np.mean(np.any(self.lift_off > 0, axis=1)))
 
     def daf_mean(self) -> np.ndarray:
         """Mean DAF per output, shape (n_outputs,)."""
@@ -98,8 +109,9 @@ class MonteCarloResult:
                 "format": "bvi_nb.montecarlo/1"}
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp.npz")
+        extra = {} if self.lift_off is None else {"lift_off": self.lift_off}
         np.savez(tmp, metadata=np.array(json.dumps(meta)),
-                 **{name: getattr(self, name) for name in _ARRAYS})
+                 **{name: getattr(self, name) for name in _ARRAYS}, **extra)
         os.replace(tmp, path)
         return path
 
@@ -109,8 +121,9 @@ def load(path: str | os.PathLike) -> MonteCarloResult:
     with np.load(Path(path), allow_pickle=False) as data:
         meta = json.loads(str(data["metadata"]))
         arrays = {name: data[name] for name in _ARRAYS}
+        lift_off = data["lift_off"] if "lift_off" in data.files else None
     return MonteCarloResult(output_labels=tuple(meta["output_labels"]), inputs=meta["inputs"],
-                            **arrays)
+                            lift_off=lift_off, **arrays)
 
 
 def describe(obj) -> dict:
@@ -126,7 +139,10 @@ def describe(obj) -> dict:
                 "rayleigh": [float(v) for v in obj.rayleigh]}
     if dataclasses.is_dataclass(obj):
         params = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
-        params = {k: v for k, v in params.items() if v is None or np.isscalar(v)}
+        params = {k: ([describe(a) for a in v] if isinstance(v, tuple) else v)
+                  for k, v in params.items()}
+        params = {k: v for k, v in params.items()
+                  if v is None or np.isscalar(v) or isinstance(v, list)}
         return {"type": type(obj).__name__, **_jsonable(params)}
     return {"type": type(obj).__name__, "repr": repr(obj)}
 
@@ -163,9 +179,12 @@ class _Task:
     dx: float
     n_terms: int | None
     crossing_kwargs: dict
+    coherence: object = None
+    track: float | None = None
 
 
-def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, approach):
+def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, approach,
+          contact="linear"):
     """Set-up shared by every chunk: time step, crossing arguments, path length, smooth run.
 
     Returns ``(vehicle, crossing_kwargs, path_length, smooth)``; ``dt`` defaults to
@@ -177,33 +196,43 @@ def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, ap
                         approach=approach)
     if isinstance(vehicle, Placement):
         vehicle = [vehicle]
-    if isinstance(vehicle, MovingForce | MovingMass | Oscillator):
-        rear = 0.0
-    else:
-        rear = min(_as_placement(v).entry_x for v in vehicle)
+    rear = _rear_start(_placements(vehicle, lane_y, bridge), 0.0)
     crossing_kwargs = dict(speed=float(speed), lane_y=lane_y, dt=float(dt), n_modes=n_modes,
                            nodes=None if nodes is None else [int(k) for k in nodes],
                            points=None if points is None else [tuple(map(float, p))
                                                                 for p in points],
                            approach=float(approach))
+    if contact != "linear":
+        crossing_kwargs["contact"] = contact
     smooth = crossing(bridge, vehicle, **crossing_kwargs)
     return vehicle, crossing_kwargs, bridge.length + approach - rear, smooth
 
 
 def _chunk_tasks(bridge, vehicle, psd, *, first, n_samples, chunk_size, seed, path_length,
-                 dx, n_terms, crossing_kwargs) -> list[_Task]:
+                 dx, n_terms, crossing_kwargs, coherence=None, track=None) -> list[_Task]:
     """Chunks ``first .. n_samples-1`` of ``chunk_size`` samples (the last may be shorter)."""
     return [_Task(bridge, vehicle, psd, s, min(chunk_size, n_samples - s), int(seed),
-                  float(path_length), float(dx), n_terms, crossing_kwargs)
+                  float(path_length), float(dx), n_terms, crossing_kwargs, coherence, track)
             for s in range(first, n_samples, chunk_size)]
 
 
-def _run_chunk(task: _Task) -> tuple[int, np.ndarray, np.ndarray]:
-    """Sample the chunk's profiles and march them together; return histories and DAF."""
-    profiles = sample(task.psd, length=task.path_length, dx=task.dx, n_samples=task.count,
-                      seed=task.seed, n_terms=task.n_terms, start=task.start)
+def _run_chunk(task: _Task) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """Sample the chunk's profiles and march them together; return histories, DAF, lift-off."""
+    kwargs = dict(length=task.path_length, dx=task.dx, n_samples=task.count, seed=task.seed,
+                  n_terms=task.n_terms, start=task.start)
+    if task.coherence is None:
+        profiles = sample(task.psd, **kwargs)
+    else:
+        profiles = sample_tracks(task.psd, track=task.track, coherence=task.coherence,
+                                 **kwargs)
     res = crossing(task.bridge, task.vehicle, profile=profiles, **task.crossing_kwargs)
-    return task.start, res.displacement, res.daf()
+    return task.start, res.displacement, res.daf(), res.lift_off
+
+
+def _widest_track(vehicle, lane_y, bridge) -> float | None:
+    tracks = [2 * abs(w.lateral) for p in _placements(vehicle, lane_y, bridge)
+              if isinstance(p.vehicle, MULTI_DOF) for w in p.vehicle.wheels if w.lateral]
+    return max(tracks) if tracks else None
 
 
 class _Welford:
@@ -260,6 +289,8 @@ def run(
     dx: float = 0.05,
     n_terms: int | None = None,
     checkpoint: str | os.PathLike | None = None,
+    contact: str = "linear",
+    coherence=None,
 ) -> MonteCarloResult:
     """Monte Carlo of a crossing over ``n_samples`` random roughness profiles.
 
@@ -267,8 +298,8 @@ def run(
     ----------
     bridge : Bridge
         From :mod:`bvi_nb.bridges` or :func:`bvi_nb.paper.bridge`.
-    vehicle : MovingForce, MovingMass, Oscillator or list of (vehicle, lane_y, entry_x)
-        As for :func:`bvi_nb.simulate.crossing`.
+    vehicle : vehicle or list of (vehicle, lane_y, entry_x)
+        Any vehicle of :mod:`bvi_nb.vehicles`, as for :func:`bvi_nb.simulate.crossing`.
     psd : HondaPSD or ISO8608PSD
         Roughness PSD [m^3/cycle]; profiles of length ``approach + span (+ offsets)`` [m]
         on a grid ``dx`` [m] by :func:`bvi_nb.roughness.sample`.
@@ -298,6 +329,13 @@ def run(
         :func:`bvi_nb.roughness.default_n_terms`).
     checkpoint : path, optional
         File to save progress to after every chunk and to resume from.
+    contact : {"linear", "unilateral"}
+        Tyre contact model, as for :func:`bvi_nb.simulate.crossing`.
+    coherence : str or callable, optional
+        ``None``: one profile per sample read by every wheel. Otherwise left and right
+        tracks by :func:`bvi_nb.roughness.sample_tracks` with this coherence, for the
+        widest wheel track of the vehicles (the left track is the same profile as with
+        ``None``).
 
     Returns
     -------
@@ -313,9 +351,14 @@ def run(
         raise ValueError(f"seed must be a non-negative int, got {seed!r}")
     if not np.isfinite(speed) or speed <= 0:
         raise ValueError(f"speed must be > 0 m/s, got {speed}")
+    track = None
+    if coherence is not None:
+        track = _widest_track(vehicle, lane_y, bridge)
+        if track is None:
+            raise ValueError("coherence needs a vehicle with a wheel track (Axle(track=...))")
     vehicle, crossing_kwargs, path_length, smooth = _plan(
         bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=points, dt=dt,
-        n_modes=n_modes, approach=approach)
+        n_modes=n_modes, approach=approach, contact=contact)
     inputs = {
         "bridge": describe(bridge),
         "vehicle": describe(vehicle),
@@ -331,6 +374,9 @@ def run(
         "approach": float(approach),
         "dx": float(dx),
         "n_terms": n_terms,
+        "contact": contact,
+        "coherence": coherence if coherence is None or isinstance(coherence, str)
+        else repr(coherence),
         "bvi_nb_version": __version__,
         "numpy_version": np.__version__,
     }
@@ -338,25 +384,29 @@ def run(
     n_out = smooth.displacement.shape[2]
     acc = _Welford(smooth.displacement.shape[1:])
     daf = np.full((n_samples, n_out), np.nan)
+    lift_off = np.full((n_samples, smooth.tyre_force.shape[2]), np.nan)
     done = 0
     ckpt = None if checkpoint is None else Path(checkpoint)
     if ckpt is not None and ckpt.exists():
-        done = _resume(ckpt, inputs, acc, daf)
+        done = _resume(ckpt, inputs, acc, daf, lift_off)
 
     tasks = _chunk_tasks(bridge, vehicle, psd, first=done, n_samples=n_samples,
                          chunk_size=chunk_size, seed=seed, path_length=path_length, dx=dx,
-                         n_terms=n_terms, crossing_kwargs=crossing_kwargs)
+                         n_terms=n_terms, crossing_kwargs=crossing_kwargs,
+                         coherence=coherence, track=track)
     bar = _progress_bar(n_samples, progress, "Monte Carlo")
     if bar is not None and done:
         bar.update(done)
 
-    def consume(start: int, histories: np.ndarray, chunk_daf: np.ndarray) -> None:
+    def consume(start: int, histories: np.ndarray, chunk_daf: np.ndarray,
+                chunk_lift_off: np.ndarray) -> None:
         nonlocal done
         acc.add(histories)
         daf[start:start + len(chunk_daf)] = chunk_daf
+        lift_off[start:start + len(chunk_daf)] = chunk_lift_off
         done = start + len(chunk_daf)
         if ckpt is not None:
-            _save_checkpoint(ckpt, inputs, acc, daf, done)
+            _save_checkpoint(ckpt, inputs, acc, daf, done, lift_off)
 
     try:
         if executor is None:
@@ -385,20 +435,21 @@ def run(
     return MonteCarloResult(
         t=smooth.t, mean=acc.mean.copy(), std=acc.std(), daf=daf,
         smooth=smooth.displacement[0], smooth_daf=smooth.daf()[0], static=smooth.static,
-        output_labels=smooth.output_labels, inputs=inputs,
+        output_labels=smooth.output_labels, inputs=inputs, lift_off=lift_off,
     )
 
 
 def _save_checkpoint(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray,
-                     done: int) -> None:
+                     done: int, lift_off: np.ndarray) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, inputs=np.array(json.dumps(inputs, sort_keys=True)), done=np.array(done),
-             count=np.array(acc.count), mean=acc.mean, m2=acc.m2, daf=daf)
+             count=np.array(acc.count), mean=acc.mean, m2=acc.m2, daf=daf, lift_off=lift_off)
     os.replace(tmp, path)
 
 
-def _resume(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray) -> int:
+def _resume(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray,
+            lift_off: np.ndarray) -> int:
     with np.load(path, allow_pickle=False) as data:
         saved = json.loads(str(data["inputs"]))
         if saved != json.loads(json.dumps(inputs, sort_keys=True)):
@@ -409,4 +460,6 @@ def _resume(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray) -> int:
         acc.mean[...] = data["mean"]
         acc.m2[...] = data["m2"]
         daf[...] = data["daf"]
+        if "lift_off" in data.files:
+            lift_off[...] = data["lift_off"]
         return int(data["done"])

@@ -414,13 +414,16 @@ class _LowRank:
 
     ``u_k`` and ``v_k`` are dense vectors or an ``int`` standing for a unit vector. Every
     operation is elementwise or a per-row reduction, so a row's result does not depend on
-    the other rows in the batch.
+    the other rows in the batch. ``blocks`` (used by :meth:`solver` only) replaces the
+    diagonal on ``start .. start + n`` by small dense blocks ``(start, B)`` (a vehicle's
+    own DOFs), applied and inverted column by column.
     """
 
-    def __init__(self, diag: np.ndarray, u: list, v: list):
+    def __init__(self, diag: np.ndarray, u: list, v: list, blocks: list | None = None):
         self.diag = diag
         self.u = u
         self.v = v
+        self.blocks = blocks or []
 
     @staticmethod
     def _coef(x: np.ndarray, v) -> np.ndarray:
@@ -441,6 +444,8 @@ class _LowRank:
 
     def solver(self):
         """Return ``solve(b)`` for this matrix (Woodbury with a small capacitance matrix)."""
+        if self.blocks:
+            return self._block_solver()
         inv_d = 1.0 / self.diag
         r = len(self.u)
         if r == 0:
@@ -470,6 +475,46 @@ class _LowRank:
                     out[:, index] -= vec * coef
                 else:
                     out -= coef[:, None] * vec
+            return out
+
+        return solve
+
+    def _block_solver(self):
+        """Woodbury around a block-diagonal ``D`` (diagonal plus the dense blocks)."""
+        inv_d = 1.0 / self.diag
+        inv_blocks = [(o, np.linalg.inv(b)) for o, b in self.blocks]
+
+        def d_solve(b: np.ndarray) -> np.ndarray:
+            y = b * inv_d
+            for o, inv in inv_blocks:
+                part = inv[:, 0] * b[:, o, None]
+                for j in range(1, inv.shape[0]):
+                    part = part + inv[:, j] * b[:, o + j, None]
+                y[:, o:o + inv.shape[0]] = part
+            return y
+
+        r = len(self.u)
+        if r == 0:
+            return d_solve
+        n = self.diag.size
+        dense_u = np.array([_unit(n, u) if isinstance(u, int) else u for u in self.u])
+        du = d_solve(dense_u)  # D^-1 u_k, (r, n)
+        cap = np.eye(r)
+        for a in range(r):
+            v = self.v[a]
+            for b in range(r):
+                cap[a, b] += du[b][v] if isinstance(v, int) else np.dot(v, du[b])
+        cap_inv = np.linalg.inv(cap)
+
+        def solve(b: np.ndarray) -> np.ndarray:
+            y = d_solve(b)
+            w = [self._coef(y, v) for v in self.v]
+            out = y
+            for a in range(r):
+                coef = cap_inv[a, 0] * w[0]
+                for c in range(1, r):
+                    coef = coef + cap_inv[a, c] * w[c]
+                out -= coef[:, None] * du[a]
             return out
 
         return solve
@@ -798,6 +843,7 @@ def crossing(
     weight_z, weight_zd = a0 * diag_m + a1 * diag_c, a2 * diag_m + a4 * diag_c
     weight_zdd = a3 * diag_m + a5 * diag_c
     diag_eff = a0 * diag_m + a1 * diag_c + diag_k
+    eff_blocks = blocks.effective_blocks(a0)
     buffer = np.empty_like(z)
     for step in range(1, nt):
         terms, load = operators(step)
@@ -813,7 +859,7 @@ def crossing(
                         + c2 * _LowRank._coef(zdd, v))
                 _LowRank._add(rhs, coef, u)
         add_sample_load(rhs, step)
-        solve = _LowRank(diag_eff, *terms["eff"]).solver()
+        solve = _LowRank(diag_eff, *terms["eff"], eff_blocks).solver()
         z_new = solve(rhs)
         if contact == "unilateral" and tyres.active:
             zd_trial = a1 * (z_new - z) - a4 * zd - a5 * zdd
@@ -895,8 +941,10 @@ class _VehicleBlocks:
     """The multi-DOF vehicles' part of the coupled matrices.
 
     A vehicle's own ``M`` (diagonal), ``C`` and ``K`` (small, dense, tyres on rigid ground
-    included) enter as their diagonals plus one unit-row term ``e_j (row_j - diag)^T`` per
-    row; each wheel on the deck adds rank-2 coupling terms with its contact row ``N``::
+    included) enter the products with ``C`` and ``K`` as their diagonals plus one unit-row
+    term ``e_j (row_j - diag)^T`` per row, and the effective matrix as a dense block of
+    the block-diagonal part that the Woodbury solve inverts (so they add no rank); each
+    wheel on the deck adds rank-2 coupling terms with its contact row ``N``::
 
         C:  N^T c_t (N - G_w)^T            - G_w c_t N^T
         K:  N^T [k_t (N - G_w) + c_t v N_x]^T - G_w (k_t N + c_t v N_x)^T
@@ -906,7 +954,8 @@ class _VehicleBlocks:
     """
 
     def __init__(self, placements, multi, dof_start, contacts, n_z, a1):
-        self.rows = {"c": [], "k": [], "eff": []}
+        self.rows = {"c": [], "k": []}
+        self.eff_blocks = []
         self.diagonals = []
         self.wheels = []  # (contact index, k_t, c_t, P, g embedded, nonzero dofs)
         self.quasi_static = []  # (contact index, vector in z) for the initial state
@@ -915,7 +964,8 @@ class _VehicleBlocks:
             o, n = dof_start[i], veh.n_dof
             m, c, k = veh.mass_matrix, veh.damping_matrix, veh.stiffness_matrix
             self.diagonals.append((o, n, np.diag(m), np.diag(c), np.diag(k)))
-            for name, matrix in (("c", c), ("k", k), ("eff", a1 * c + k)):
+            self.eff_blocks.append((o, m, c, k))
+            for name, matrix in (("c", c), ("k", k)):
                 off = matrix - np.diag(np.diag(matrix))
                 for j in range(n):
                     if np.any(off[j]):
@@ -935,6 +985,10 @@ class _VehicleBlocks:
                 self.quasi_static.append((ci, vec))
         self.a1 = a1
 
+    def effective_blocks(self, a0: float) -> list:
+        """Each vehicle's dense block ``a0 M + a1 C + K`` of the effective matrix."""
+        return [(o, a0 * m + self.a1 * c + k) for o, m, c, k in self.eff_blocks]
+
     def fill_diagonals(self, diag_m, diag_c, diag_k) -> None:
         for o, n, m, c, k in self.diagonals:
             diag_m[o:o + n] = m
@@ -943,7 +997,7 @@ class _VehicleBlocks:
 
     def add_terms(self, terms, load, rows, embed, speed) -> None:
         """Append the vehicles' and on-deck wheels' terms of a step; ``rows`` (n_con, 2, n_q)."""
-        for name in ("c", "k", "eff"):
+        for name in ("c", "k"):
             for j, row in self.rows[name]:
                 terms[name][0].append(j)
                 terms[name][1].append(row)
