@@ -308,3 +308,33 @@ def test_convoy_and_guards(beam):
         crossing(beam, QC, speed=10.0, contact="sticky")
     with pytest.raises(ValueError, match="vehicle frequency"):
         crossing(beam, QC, speed=10.0, dt=0.02)
+
+
+def _oscillator_rhs(osc):
+    """Hand-written oscillator: its spring and damper are the contact ('tyre')."""
+    m, c, k = osc.mass, osc.damping, osc.stiffness
+    weight = m * GRAVITY
+
+    def rhs(u, ud, w, wd, r, rd, unilateral):
+        force = weight - k * (u[0] - w[0] - r[0]) - c * (ud[0] - wd[0] - rd[0])
+        if unilateral:
+            force = max(force, 0.0)
+        return np.array([(force - weight) / m]), np.array([force])
+
+    return rhs, np.array([0.0]), 1
+
+
+def test_unilateral_oscillator_matches_reference_with_lift_off(beam):
+    osc = Oscillator(mass=1e4, damping=4e4, stiffness=1e8)  # the paper's Vehicle I
+    # 16 Hz, at its resonance: it bounces (larger amplitudes make the impacts so sensitive
+    # that both solutions need far smaller steps to agree)
+    speed, road = 10.0, _sine_road(0.001, 0.625)
+    res = crossing(beam, osc, speed=speed, points=[(L / 2, 0.0)], n_modes=N_MODES, dt=1e-4,
+                   profile=_profile(road, L + 1.0, 0.625), contact="unilateral")
+    midspan, forces = _reference(_oscillator_rhs(osc), speed, road, res.t, unilateral=True)
+    assert 0.2 < res.lift_off[0, 0] < 0.9
+    assert abs(res.lift_off[0, 0] - np.mean(forces[:, 0] <= 0)) < 0.02
+    assert abs(np.abs(res.displacement[0, :, 0]).max() / np.abs(midspan).max() - 1) < 1e-2
+    assert abs(res.tyre_force[0, :, 0].max() / forces[:, 0].max() - 1) < 2e-2
+    np.testing.assert_allclose(res.tyre_force[0, :, 0], -res.contact_force[0, :, 0],
+                               atol=1e-6 * forces.max())
