@@ -884,7 +884,7 @@ def crossing(
         warnings.warn(
             "a tyre force went tensile (the wheel pulls the deck down) with contact='linear'; "
             "use contact='unilateral' to let wheels lift off", TensileContactWarning,
-            stacklevel=2)
+            stacklevel=1)  # one location: Python's default filter shows it once per session
     dofs = tuple(veh_dofs[i] if i in veh_dofs else (
         veh_disp[:, :, i:i + 1] if isinstance(placements[i].vehicle, Oscillator)
         else np.empty((n_samples, nt, 0))) for i in range(n_veh))
