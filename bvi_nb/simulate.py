@@ -498,13 +498,9 @@ class _LowRank:
             return d_solve
         n = self.diag.size
         dense_u = np.array([_unit(n, u) if isinstance(u, int) else u for u in self.u])
+        dense_v = np.array([_unit(n, v) if isinstance(v, int) else v for v in self.v])
         du = d_solve(dense_u)  # D^-1 u_k, (r, n)
-        cap = np.eye(r)
-        for a in range(r):
-            v = self.v[a]
-            for b in range(r):
-                cap[a, b] += du[b][v] if isinstance(v, int) else np.dot(v, du[b])
-        cap_inv = np.linalg.inv(cap)
+        cap_inv = np.linalg.inv(np.eye(r) + dense_v @ du.T)  # shared by all samples
 
         def solve(b: np.ndarray) -> np.ndarray:
             y = d_solve(b)
@@ -1019,12 +1015,13 @@ class _VehicleBlocks:
 
     def add_road_load(self, rhs, road, rows, embed, speed) -> None:
         """``road`` (2, n_samples, n_con) r and r'; ``rows`` (n_con, n_q) contact rows N."""
+        n_q = rows.shape[1]
         for ci, kt, ct, _, g, nz in self.wheels:
             force = kt * road[0, :, ci] + ct * speed * road[1, :, ci]
             for j in nz:
                 rhs[:, j] += g[j] * force
             if np.any(rows[ci]):
-                rhs -= force[:, None] * embed(rows[ci])
+                rhs[:, :n_q] -= force[:, None] * rows[ci]
 
     def initial_state(self, z, zd, road, speed) -> None:
         """Each vehicle in static equilibrium on the road under its wheels (deck at rest)."""
@@ -1069,8 +1066,11 @@ class _Tyres:
         ci, kind, data = item
         q, qd = z[:, :self.n_q], zd[:, :self.n_q]
         n, nx = rows[ci]
-        w = _dot_rows(q, n)
-        wd = _dot_rows(qd, n) + self.speed * _dot_rows(q, nx)
+        if np.any(n) or np.any(nx):
+            w = _dot_rows(q, n)
+            wd = _dot_rows(qd, n) + self.speed * _dot_rows(q, nx)
+        else:  # off the deck
+            w = wd = np.zeros(z.shape[0])
         r, rd = road[0, :, ci], self.speed * road[1, :, ci]
         if kind == "osc":
             veh, e = data

@@ -78,7 +78,7 @@ def test_track_options_and_the_left_track_is_the_single_profile():
         roughness.sample_tracks(psd, track=2.0, coherence=lambda f: 2 + 0 * f, **kw)
 
 
-def test_monte_carlo_with_tracks_and_lift_off_matches_direct_crossings():
+def test_monte_carlo_with_tracks_and_lift_off_matches_direct_crossings(tmp_path):
     beam = bridges.beam(25.0, 2.5e10, 1.0e4, 20)
     truck = two_axle_truck(roll=True)
     psd = roughness.honda("damaged", f_max=1.5)
@@ -95,4 +95,7 @@ def test_monte_carlo_with_tracks_and_lift_off_matches_direct_crossings():
     np.testing.assert_array_equal(result.lift_off, direct.lift_off)
     np.testing.assert_array_equal(result.daf, direct.daf())
     assert result.lift_off.shape == (4, 4)
-    assert 0 <= result.lift_off_fraction() <= 1
+    assert result.lift_off_fraction() == np.mean(np.any(direct.lift_off > 0, axis=1))
+    back = montecarlo.load(result.save(tmp_path / "run.npz"))
+    np.testing.assert_array_equal(back.lift_off, result.lift_off)
+    assert back.inputs["contact"] == "unilateral"
