@@ -45,6 +45,7 @@ set.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -714,7 +715,7 @@ def sample_tracks(
     psd: _PowerLawPSD,
     *,
     track: float,
-    coherence="isotropic",
+    coherence: str | Callable[[np.ndarray], np.ndarray] = "isotropic",
     length: float,
     dx: float,
     n_samples: int,

@@ -16,6 +16,14 @@ equilibrium. A :class:`~bvi_nb.vehicles.MovingMass` adds ``m N^T N`` to the mass
 :class:`~bvi_nb.vehicles.MovingForce` is the load ``-W N^T``. Displacements are upward
 positive [m].
 
+A :class:`~bvi_nb.vehicles.QuarterCar` or :class:`~bvi_nb.vehicles.RigidVehicle` brings its
+own ``M``, ``C``, ``K`` (tyres on rigid ground included) and its wheels; wheel ``w`` (tyre
+``k_t``, ``c_t``, coupling row ``G_w``, static load ``P_w``) with contact row ``N_w`` couples
+them through the tyre force ``F_w = P_w + k_t (N_w U + r - G_w u) + c_t (N_w U' + v N_w,x U
++ v r' - G_w u')`` (compression positive), which loads the deck with ``-N_w^T F_w`` and the
+vehicle with ``+G_w^T F_w``. With ``contact="unilateral"`` a tyre force that would be tensile
+is zero (wheel lift-off, see :class:`_Tyres`).
+
 Bridge representation
 ---------------------
 The bridge is written in mass-normalised modal coordinates ``U = Phi q``: ``n_modes``
