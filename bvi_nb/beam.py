@@ -25,22 +25,15 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from . import validation
+
 
 def _check_positive(name: str, value: float) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
-    if not np.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return value
+    return validation.positive(name, value)
 
 
 def _check_non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not np.isfinite(value) or value < 0.0:
-        raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
-    return value
+    return validation.non_negative(name, value)
 
 
 def stiffness(length: float, bending_stiffness: float) -> np.ndarray:

@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike
 
 from . import beam as beam_element
 from . import plate as plate_element
+from . import validation
 from .beam import _check_non_negative as _non_negative
 from .beam import _check_positive as _positive
 from .mesh import assemble, free_dof_map, locate, node_number, uniform_lines
@@ -46,9 +47,16 @@ DENSE_EIGEN_LIMIT = 4000
 
 
 def _count(name: str, value: int) -> int:
-    if isinstance(value, bool) or int(value) != value or value < 1:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)
+    return validation.count(name, value)
+
+
+def _check_mesh(n_elements: int, dofs_per_element: int, n_dof: int) -> None:
+    """Refuse a mesh whose assembly (COO triplets of M and K) or dense eigenproblem
+    (``n_dof <= DENSE_EIGEN_LIMIT``) would exceed the memory limit."""
+    assembly = 2 * 24.0 * n_elements * dofs_per_element**2
+    eigen = 3 * 8.0 * n_dof**2 if n_dof <= DENSE_EIGEN_LIMIT else 0.0
+    validation.check_memory(f"a mesh of {n_elements} elements ({n_dof} dofs)",
+                            assembly + eigen, hint="use fewer elements")
 
 
 def _poisson(value: float) -> float:
@@ -295,6 +303,7 @@ class Bridge:
 
     def node_at(self, x: float, y: float = 0.0, tol: float = 1e-6) -> int:
         """Paper-style node number of the node at ``(x, y)`` [m] (within ``tol`` m)."""
+        x, y = validation.real("x", x, "m"), validation.real("y", y, "m")
         i = int(np.argmin(np.abs(self.x_nodes - x)))
         j = int(np.argmin(np.abs(self.y_nodes - y)))
         if abs(self.x_nodes[i] - x) > tol or abs(self.y_nodes[j] - y) > tol:
@@ -487,6 +496,7 @@ def beam(
     ei = _positive("EI", EI)
     m = _positive("mass_per_length", mass_per_length)
     n_el = _count("n_elements", n_elements)
+    _check_mesh(n_el, 4, 2 * n_el)
     xi = _damping_ratio("damping_ratio", damping_ratio)
     x_nodes = uniform_lines(length, n_el, "length")
     n_nodes = n_el + 1
@@ -653,6 +663,7 @@ def plate(
     length = _positive("length", length)
     width = _positive("width", width)
     nx, ny = _count("n_x", n_x), _count("n_y", n_y)
+    _check_mesh(nx * ny, 12, 3 * (nx + 1) * (ny + 1))
     rigidity = plate_element.isotropic_rigidity(youngs_modulus, _poisson(poisson_ratio), thickness)
     mu = _positive("density", density) * _positive("thickness", thickness)
     model = _deck(
@@ -747,6 +758,7 @@ def slab_girder(
     length = _positive("length", length)
     width = _positive("width", width)
     nx, ny = _count("n_x", n_x), _count("n_y", n_y)
+    _check_mesh(nx * ny, 12, 3 * (nx + 1) * (ny + 1))
     t = _positive("slab_thickness", slab_thickness)
     e = _positive("youngs_modulus", youngs_modulus)
     nu = _poisson(poisson_ratio)

@@ -52,6 +52,8 @@ import numpy as np
 import scipy.fft
 from scipy.interpolate import CubicHermiteSpline
 
+from . import validation
+
 __all__ = [
     "HondaPSD",
     "ISO8608PSD",
@@ -101,8 +103,8 @@ PAPER_PAVEMENTS: dict[str, str] = {"normal": "ordinary", "damaged": "damaged"}
 
 
 def _check_band(f_min: float, f_max: float) -> None:
-    if not (np.isfinite(f_min) and np.isfinite(f_max)):
-        raise ValueError(f"cut-off frequencies must be finite, got {f_min}, {f_max} cycle/m")
+    validation.real("f_min", f_min, "cycle/m")
+    validation.real("f_max", f_max, "cycle/m")
     if f_min <= 0:
         raise ValueError(f"f_min must be > 0 cycle/m (power law diverges at 0), got {f_min}")
     if f_min >= f_max:
@@ -176,10 +178,8 @@ class HondaPSD(_PowerLawPSD):
     f_max: float = DEFAULT_F_MAX
 
     def __post_init__(self) -> None:
-        if not np.isfinite(self.a) or self.a <= 0:
-            raise ValueError(f"roughness coefficient a must be > 0 m^3/cycle, got {self.a}")
-        if not np.isfinite(self.b) or self.b <= 0:
-            raise ValueError(f"exponent b must be > 0, got {self.b}")
+        validation.positive("roughness coefficient a", self.a, "m^3/cycle")
+        validation.positive("exponent b", self.b)
         _check_band(self.f_min, self.f_max)
 
     def _coefficient_exponent(self) -> tuple[float, float]:
@@ -218,12 +218,9 @@ class ISO8608PSD(_PowerLawPSD):
     f_max: float = DEFAULT_F_MAX
 
     def __post_init__(self) -> None:
-        if not np.isfinite(self.gd0) or self.gd0 <= 0:
-            raise ValueError(f"Gd(n0) must be > 0 m^3/cycle, got {self.gd0}")
-        if not np.isfinite(self.waviness) or self.waviness <= 0:
-            raise ValueError(f"waviness must be > 0, got {self.waviness}")
-        if not np.isfinite(self.n0) or self.n0 <= 0:
-            raise ValueError(f"n0 must be > 0 cycle/m, got {self.n0}")
+        validation.positive("Gd(n0)", self.gd0, "m^3/cycle")
+        validation.positive("waviness", self.waviness)
+        validation.positive("n0", self.n0, "cycle/m")
         _check_band(self.f_min, self.f_max)
 
     def _coefficient_exponent(self) -> tuple[float, float]:
@@ -297,6 +294,7 @@ def honda(condition: str, *, b: float = 1.94, f_min: float = DEFAULT_F_MIN,
     f_min, f_max : float
         Cut-offs [cycle/m].
     """
+    validation.positive("exponent b", b)  # before a = Gd(n0) n0^b is formed from it
     key = str(condition).strip().lower().replace("_", " ")
     key = PAPER_PAVEMENTS.get(key, key)
     if key not in HONDA_CONDITIONS:
@@ -352,8 +350,8 @@ class Profiles:
             raise ValueError(f"slope shape {slope.shape} != elevation shape {elevation.shape}")
         if not (np.all(np.isfinite(elevation)) and np.all(np.isfinite(slope))):
             raise ValueError("profile elevation and slope must be finite")
-        if self.f_max is not None and not self.f_max > 0:
-            raise ValueError(f"f_max must be > 0 cycle/m, got {self.f_max}")
+        if self.f_max is not None:
+            validation.positive("f_max", self.f_max, "cycle/m")
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "elevation", elevation)
         object.__setattr__(self, "slope", slope)
@@ -397,6 +395,8 @@ class Profiles:
         return CubicHermiteSpline(self.x, self.elevation, self.slope, axis=1)
 
     def _check_inside(self, x: np.ndarray) -> None:
+        if not np.all(np.isfinite(x)):
+            raise ValueError("profile positions x must be finite [m] (got NaN or inf)")
         tol = 1e-9 * max(1.0, abs(self.x[-1]))
         if x.size and (np.min(x) < self.x[0] - tol or np.max(x) > self.x[-1] + tol):
             raise ValueError(
@@ -511,20 +511,15 @@ def sample(
         ``x`` (M,), ``elevation`` and ``slope`` (n_samples, M), ``f_max`` = the PSD's upper
         cut-off.
     """
-    for name, value in (("length", length), ("dx", dx)):
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} must be > 0 m, got {value}")
-    if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples <= 0:
-        raise ValueError(f"n_samples must be a positive integer, got {n_samples}")
-    if int(start) != start or start < 0:
-        raise ValueError(f"start must be a non-negative integer, got {start}")
+    _check_psd(psd)
+    length = validation.positive("length", length, "m")
+    dx = validation.positive("dx", dx, "m")
+    n_samples = validation.count("n_samples", n_samples)
+    start = validation.count("start", start, minimum=0)
     if method not in ("fft", "sum"):
         raise ValueError(f"method must be 'fft' or 'sum', got {method!r}")
-    n_samples, start = int(n_samples), int(start)
     n_terms = default_n_terms(psd, length, dx) if n_terms is None else n_terms
-    if isinstance(n_terms, bool) or int(n_terms) != n_terms or n_terms < 2:
-        raise ValueError(f"n_terms must be an integer >= 2, got {n_terms}")
-    n_terms = int(n_terms)
+    n_terms = validation.count("n_terms", n_terms, minimum=2)
 
     df = 1.0 / (2.0 * n_terms * dx)
     points_per_period = 2 * n_terms  # M = 1 / (df dx)
@@ -545,6 +540,10 @@ def sample(
             f"requested length {length:g} m: the profile would repeat; increase n_terms to "
             f">= {int(np.ceil(length / (2 * dx)))}")
 
+    validation.check_memory(
+        f"{n_samples} profiles of {n_points} points with {n_terms} series terms",
+        profile_bytes(n_samples, n_points, n_terms, method),
+        hint="sample fewer profiles at a time (Monte Carlo runs do this with chunk_size)")
     x = np.arange(n_points) * dx
     amp = amplitudes(psd, n_terms, dx)
     phases = _phases(seed, start, n_samples, n_terms)
@@ -553,6 +552,25 @@ def sample(
     else:
         elevation, slope = _series_fft(amp, phases, frequencies(n_terms, dx), n_points)
     return Profiles(x, elevation, slope, f_max=float(psd.f_max))
+
+
+def _check_psd(psd: object) -> None:
+    if not (callable(psd) and hasattr(psd, "f_min") and hasattr(psd, "f_max")):
+        raise ValueError(
+            f"psd must be a roughness PSD (HondaPSD, ISO8608PSD or a callable G(f) with "
+            f"f_min and f_max attributes), got {psd!r} ({type(psd).__name__})")
+    validation.positive("psd.f_max", psd.f_max, "cycle/m")
+
+
+def profile_bytes(n_samples: int, n_points: int, n_terms: int, method: str = "fft") -> int:
+    """Bytes :func:`sample` allocates: phases, elevation and slope, and the series work
+    arrays (the FFT's blocks of 64 samples, or the sum's ``(N, M)`` cosine tables)."""
+    arrays = 8 * n_samples * (n_terms + 2 * n_points)
+    if method == "fft":
+        work = 3 * 16 * min(n_samples, 64) * (n_terms + 1) + 2 * 8 * min(n_samples, 64) * n_terms
+    else:
+        work = 3 * 8 * n_terms * n_points + 4 * 8 * n_samples * n_terms
+    return int(arrays + work)
 
 
 def _series_sum(amp: np.ndarray, phases: np.ndarray, f: np.ndarray, x: np.ndarray

@@ -51,12 +51,14 @@ vibration; a vehicle that has left rides a level road at its exit elevation.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from . import validation
 from .roughness import Profiles
 from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, Placement
 
@@ -69,6 +71,8 @@ NEWMARK_GAMMA = 0.5
 MIN_STEPS_PER_PERIOD = 10
 #: Steps per period used when ``dt`` is chosen automatically.
 DEFAULT_STEPS_PER_PERIOD = 20
+#: Bridge modes up to ``CUTOFF_FACTOR`` times the excitation frequency must be resolved.
+CUTOFF_FACTOR = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,12 +170,24 @@ def _weight(vehicle) -> float:
     return float(vehicle.weight)
 
 
+def _node_numbers(nodes) -> list[int] | None:
+    """``nodes`` as a non-empty list of integer node numbers (``None`` stays ``None``)."""
+    if nodes is None:
+        return None
+    if isinstance(nodes, str) or np.ndim(nodes) > 1:
+        raise ValueError(f"nodes must be a sequence of integer node numbers, got {nodes!r}")
+    values = [nodes] if np.ndim(nodes) == 0 else list(np.asarray(nodes, dtype=object))
+    if not values:
+        raise ValueError("nodes is empty: give node numbers, or None for the default output")
+    return [validation.count("node number", k) for k in values]
+
+
 def _outputs(bridge, nodes, points, lane_y_default):
     """Output rows: list of (label, x, y) and physical (dofs, N) gathers."""
     labels, xy = [], []
+    nodes = _node_numbers(nodes)
     if nodes is not None:
-        for k in np.atleast_1d(nodes):
-            k = int(k)
+        for k in nodes:
             x, y = bridge.node_xy(k)
             labels.append(f"node {k}")
             xy.append((x, y))
@@ -242,7 +258,74 @@ def static_response(bridge, placements: Sequence[Placement], positions: np.ndarr
     return static
 
 
-def _check_dt(dt: float, placements, speed: float, f_road: float | None) -> None:
+def _vehicle_frequencies(vehicle) -> list[float]:
+    """Natural frequencies [Hz] of a vehicle's own dofs (none for a force or a mass)."""
+    own = getattr(vehicle, "frequencies_hz", None)
+    if own is not None:
+        return [float(f) for f in np.atleast_1d(own() if callable(own) else own)]
+    if isinstance(vehicle, Oscillator):
+        return [vehicle.frequency_hz]
+    return []
+
+
+def excitation_frequency(placements, speed: float, f_road: float | None,
+                         first_bridge_hz: float) -> float:
+    """Highest frequency [Hz] the crossing excites resonantly: the largest of the bridge's
+    first frequency, the vehicles' frequencies and ``v f_road`` (the highest roughness
+    frequency seen at speed ``v``; ``None`` = smooth)."""
+    candidates = [float(first_bridge_hz)]
+    for place in placements:
+        candidates += _vehicle_frequencies(place.vehicle)
+    if f_road is not None:
+        candidates.append(speed * f_road)
+    return max(candidates)
+
+
+def _check_bridge_dt(dt: float, bridge_hz: np.ndarray, f_exc: float) -> dict:
+    """Resolution of the retained bridge modes ``bridge_hz`` [Hz] by the step ``dt`` [s].
+
+    Modes up to the cut-off ``f_c = CUTOFF_FACTOR * f_exc`` respond dynamically to the
+    crossing; they need ``MIN_STEPS_PER_PERIOD`` steps per period. Modes above ``f_c`` are
+    driven quasi-statically (dynamic magnification below ``1 / (1 - 1/CUTOFF_FACTOR^2)``),
+    and Newmark's average-acceleration scheme -- unconditionally stable, and exact for the
+    quasi-static response -- carries them unresolved. A ``dt`` that leaves modes up to
+    ``f_exc`` (the resonantly excited band) unresolved is refused; one that leaves modes in
+    ``(f_exc, f_c]`` unresolved gives a ``UserWarning``. Returns a summary for
+    ``Crossing.info``.
+    """
+    f_c = CUTOFF_FACTOR * f_exc
+    steps = 1.0 / (bridge_hz * dt)
+    info = {"excitation_hz": f_exc, "cutoff_hz": f_c,
+            "modes_below_cutoff": int(np.sum(bridge_hz <= f_c)),
+            "min_steps_below_cutoff": float(np.min(steps[bridge_hz <= f_c], initial=np.inf)),
+            "unresolved_modes_above_cutoff": int(np.sum((bridge_hz > f_c)
+                                                        & (steps < MIN_STEPS_PER_PERIOD)))}
+    for band, top in (("excitation band", f_exc), ("cut-off", f_c)):
+        inside = np.flatnonzero(bridge_hz <= top)
+        if inside.size == 0:
+            continue
+        j = inside[np.argmax(bridge_hz[inside])]
+        limit = 1.0 / (bridge_hz[j] * MIN_STEPS_PER_PERIOD)
+        if dt <= limit * (1 + 1e-12):
+            continue
+        message = (f"time step dt = {dt:.4g} s gives {steps[j]:.3g} steps per period of "
+                   f"bridge mode {j + 1} ({bridge_hz[j]:.4g} Hz), below the {band} "
+                   f"{top:.4g} Hz of this crossing (excitation {f_exc:.4g} Hz = max of the "
+                   f"bridge's first, the vehicles' and the roughness frequencies): need "
+                   f"dt <= T/{MIN_STEPS_PER_PERIOD} = {limit:.4g} s")
+        if band == "excitation band":
+            raise ValueError(message)
+        warnings.warn(message + "; its response is not resolved", UserWarning, stacklevel=4)
+    return info
+
+
+def _check_dt(dt: float, placements, speed: float, f_road: float | None,
+              bridge_hz: np.ndarray | None = None) -> dict:
+    """Refuse a step ``dt`` [s] that under-resolves a vehicle, the roughness or the bridge.
+
+    ``bridge_hz`` are the retained bridge modes' frequencies [Hz] (see
+    :func:`_check_bridge_dt`); ``None`` skips the bridge check.
+    """
     for place in placements:
         veh = place.vehicle
         if isinstance(veh, Oscillator):
@@ -259,6 +342,10 @@ def _check_dt(dt: float, placements, speed: float, f_road: float | None) -> None
                 f"time step dt = {dt:.4g} s under-resolves the shortest roughness wavelength "
                 f"{1 / f_road:.3g} m at {speed:g} m/s ({speed * f_road:.3g} Hz): need dt <= "
                 f"{limit:.4g} s")
+    if bridge_hz is None:
+        return {}
+    f_exc = excitation_frequency(placements, speed, f_road, bridge_hz[0])
+    return _check_bridge_dt(dt, np.asarray(bridge_hz, dtype=float), f_exc)
 
 
 def _default_dt(bridge, placements, speed, f_road, crossing_time) -> float:
@@ -270,6 +357,17 @@ def _default_dt(bridge, placements, speed, f_road, crossing_time) -> float:
     if f_road is not None:
         candidates.append(1.0 / (speed * f_road) / DEFAULT_STEPS_PER_PERIOD)
     return float(min(candidates))
+
+
+def crossing_bytes(n_steps: float, n_samples: int, n_vehicles: int, n_modes: int,
+                   n_outputs: int, kinematics: bool = False) -> float:
+    """Bytes :func:`crossing` allocates for ``n_steps`` steps: the contact rows
+    ``(n_vehicles, 3, nt, n_modes)``, the road input ``(3, n_samples, nt, n_vehicles)``
+    and the histories (outputs, contact force, vehicle motion), 8 bytes each."""
+    per_step = (3 * n_vehicles * n_modes + 3 * n_samples * n_vehicles
+                + n_samples * n_outputs * (3 if kinematics else 1) + 3 * n_samples * n_vehicles
+                + 2 * n_outputs + 2 * n_vehicles + 1)
+    return 8.0 * float(n_steps) * per_step
 
 
 def _unit(n: int, index: int) -> np.ndarray:
@@ -356,8 +454,15 @@ def default_dt(bridge, vehicle, *, speed: float, lane_y: float | None = None,
     1/20 of the shortest of the vehicle periods and the period ``1/(v f_road)`` of the
     highest roughness frequency ``f_road`` [cycle/m] (``None`` = smooth), at most 1/50 of the
     bridge's first period and 1/200 of the crossing time, then shortened so the crossing is
-    a whole number of steps.
+    a whole number of steps. This step always passes the bridge-mode check of
+    :func:`crossing`: it is at most ``1/(20 f_exc)`` = ``1/(10 f_c)``.
     """
+    speed = validation.positive("speed", speed, "m/s")
+    approach = validation.non_negative("approach", approach, "m")
+    if f_road is not None:
+        f_road = validation.positive("f_road", f_road, "cycle/m")
+    if lane_y is not None:
+        validation.real("lane_y", lane_y, "m")
     placements = _placements(vehicle, lane_y, bridge)
     rear = min(p.entry_x - approach for p in placements)
     crossing_time = (bridge.length - rear) / speed
@@ -423,12 +528,14 @@ def crossing(
     -------
     Crossing
     """
-    if not np.isfinite(speed) or speed <= 0:
-        raise ValueError(f"speed must be > 0 m/s, got {speed}")
-    if not np.isfinite(approach) or approach < 0:
-        raise ValueError(f"approach must be >= 0 m, got {approach}")
-    if not np.isfinite(free_time) or free_time < 0:
-        raise ValueError(f"free_time must be >= 0 s, got {free_time}")
+    speed = validation.positive("speed", speed, "m/s")
+    approach = validation.non_negative("approach", approach, "m")
+    free_time = validation.non_negative("free_time", free_time, "s")
+    if lane_y is not None:
+        validation.real("lane_y", lane_y, "m")
+    if n_modes is not None:
+        n_modes = validation.count("n_modes", n_modes, maximum=bridge.n_dof)
+    nodes = _node_numbers(nodes)
     placements = _placements(vehicle, lane_y, bridge)
     for place in placements:
         bridge.check_lane(place.lane_y)
@@ -444,11 +551,18 @@ def crossing(
         f_road = profile.highest_frequency
     if dt is None:
         dt = _default_dt(bridge, placements, speed, f_road, crossing_time)
-    if not np.isfinite(dt) or dt <= 0:
-        raise ValueError(f"dt must be > 0 s, got {dt}")
+    dt = validation.positive("dt", dt, "s")
+    steps = crossing_time / dt + free_time / dt + 1
+    n_out = len(nodes or ()) + (0 if points is None else len(np.atleast_2d(points))) or 1
+    n_samples = 1 if profile is None else profile.n_samples
+    n_q = bridge.n_dof if n_modes is None else n_modes
+    validation.check_memory(
+        f"a crossing of {steps:.4g} time steps x {n_samples} samples x {n_q} modes",
+        crossing_bytes(steps, n_samples, len(placements), n_q, n_out, kinematics),
+        hint="check speed, free_time and dt, or use fewer samples per chunk")
     n_cross = int(np.ceil(crossing_time / dt - 1e-9))
     dt = crossing_time / n_cross
-    _check_dt(dt, placements, speed, f_road)
+    dt_info = _check_dt(dt, placements, speed, f_road, bridge.frequencies(n_q))
     n_free = int(round(free_time / dt))
     nt = n_cross + n_free + 1
     t = np.arange(nt) * dt
@@ -660,5 +774,6 @@ def crossing(
         vehicle_displacement=veh_disp, vehicle_acceleration=veh_acc,
         vehicle_position=positions, output_labels=labels, output_xy=out_xy, dt=float(dt),
         speed=float(speed), n_modes=n_q, velocity=velocity, acceleration=acceleration,
-        info={"n_dof": n_dof, "approach": float(approach), "free_time": n_free * dt},
+        info={"n_dof": n_dof, "approach": float(approach), "free_time": n_free * dt,
+              "dt_check": dt_info},
     )

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import validation
+
 __all__ = ["GRAVITY", "MovingForce", "MovingMass", "Oscillator", "Placement", "Vehicle"]
 
 #: Gravitational acceleration [m/s^2].
@@ -24,8 +26,7 @@ GRAVITY = 9.81
 
 
 def _positive(name: str, value: float, unit: str) -> None:
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be > 0 {unit}, got {value}")
+    validation.positive(name, value, unit)
 
 
 @dataclass(frozen=True)
@@ -86,8 +87,7 @@ class Oscillator:
     def __post_init__(self) -> None:
         _positive("mass", self.mass, "kg")
         _positive("stiffness", self.stiffness, "N/m")
-        if not np.isfinite(self.damping) or self.damping < 0:
-            raise ValueError(f"damping must be >= 0 kg/s, got {self.damping}")
+        validation.non_negative("damping", self.damping, "kg/s")
 
     @property
     def weight(self) -> float:
@@ -136,9 +136,8 @@ class Placement:
             raise ValueError(
                 f"vehicle must be a MovingForce, MovingMass or Oscillator, got "
                 f"{type(self.vehicle).__name__}")
-        if not np.isfinite(self.entry_x) or self.entry_x > 0:
+        if validation.real("entry_x", self.entry_x, "m") > 0:
             raise ValueError(
                 f"entry_x must be <= 0 m (vehicles start at or behind the left support, "
                 f"with the bridge at rest), got {self.entry_x}")
-        if not np.isfinite(self.lane_y):
-            raise ValueError(f"lane_y must be finite, got {self.lane_y}")
+        validation.real("lane_y", self.lane_y, "m")
