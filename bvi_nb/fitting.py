@@ -46,6 +46,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import stats
 from scipy.special import ndtr, ndtri
 
+from . import validation
+
 __all__ = [
     "MIN_SAMPLES_MIXTURE",
     "MIN_SAMPLES_LOGNORMAL",
@@ -61,6 +63,9 @@ __all__ = [
 MIN_SAMPLES_MIXTURE = 10
 #: Minimum number of samples for :func:`fit_lognormal`.
 MIN_SAMPLES_LOGNORMAL = 2
+#: Minimum spread ``std(ln x)`` of the samples: below it the DAF is constant to rounding
+#: (a relative spread of 1e-9) and no fit is meaningful.
+MIN_LOG_SPREAD = 1e-9
 
 _LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
 
@@ -99,6 +104,13 @@ def _validate_samples(samples: ArrayLike, min_n: int, what: str) -> NDArray[np.f
         raise ValueError(
             f"{what}: all {x.size} samples are identical (DAF = {x[0]:.6g}); "
             "a distribution with positive spread cannot be fitted"
+        )
+    spread = float(np.std(np.log(x)))
+    if spread < MIN_LOG_SPREAD:
+        raise ValueError(
+            f"{what}: the samples are nearly constant (std of ln DAF = {spread:.3g} < "
+            f"{MIN_LOG_SPREAD:g}, DAF {x.min():.12g} .. {x.max():.12g}); a distribution with "
+            "positive spread cannot be fitted"
         )
     return x
 
@@ -547,8 +559,10 @@ def fit_double_lognormal(
         samples, or invalid options.
     """
     x = _validate_samples(samples, MIN_SAMPLES_MIXTURE, "fit_double_lognormal")
-    if n_starts < 1:
-        raise ValueError(f"n_starts must be >= 1, got {n_starts}")
+    n_starts = validation.count("n_starts", n_starts)
+    max_iter = validation.count("max_iter", max_iter)
+    for name, value in (("tol", tol), ("sigma_floor", sigma_floor), ("weight_eps", weight_eps)):
+        validation.real(name, value)
     if not (tol > 0 and max_iter >= 1 and sigma_floor > 0 and 0 < weight_eps < 0.5):
         raise ValueError("need tol > 0, max_iter >= 1, sigma_floor > 0, 0 < weight_eps < 0.5")
     y = np.log(x)

@@ -22,22 +22,34 @@ refused, and :meth:`MonteCarloResult.save` refuses to overwrite an existing file
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import hashlib
 import json
 import os
+import sys
+import tempfile
+import threading
+import time
+import zipfile
 from collections.abc import Sequence
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .roughness import sample
+from . import __version__, validation
+from .roughness import _check_psd, sample
 from .simulate import crossing, default_dt
 from .vehicles import MovingForce, MovingMass, Oscillator, Placement
 
-__all__ = ["MonteCarloResult", "run", "load", "describe"]
+__all__ = ["MonteCarloResult", "run", "load", "describe", "fingerprint", "StaleCheckpointError",
+           "exit_with_parent"]
+
+
+class StaleCheckpointError(ValueError):
+    """A checkpoint file was made with other inputs (its fingerprint differs)."""
 
 _ARRAYS = ("t", "mean", "std", "daf", "smooth", "smooth_daf", "static")
 
@@ -87,30 +99,87 @@ class MonteCarloResult:
     def save(self, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
         """Write to ``path`` (``.npz``, no pickles; JSON metadata inside) and return it.
 
-        Refuses to overwrite an existing file unless ``overwrite=True``.
+        Refuses to overwrite an existing file unless ``overwrite=True``. ``.npz`` is
+        appended to a name that does not end in it (``run.v1`` -> ``run.v1.npz``), so
+        ``run.v1`` and ``run.v2`` stay distinct. The file is written to a unique temporary
+        name beside it and renamed into place, with fixed zip timestamps: the same result
+        always gives the same bytes.
         """
         path = Path(path)
         if path.suffix != ".npz":
-            path = path.with_suffix(".npz")
+            path = path.with_name(path.name + ".npz")
         if path.exists() and not overwrite:
             raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
         meta = {"output_labels": list(self.output_labels), "inputs": self.inputs,
                 "format": "bvi_nb.montecarlo/1"}
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez(tmp, metadata=np.array(json.dumps(meta)),
-                 **{name: getattr(self, name) for name in _ARRAYS})
-        os.replace(tmp, path)
+        _write_npz(path, {"metadata": np.array(json.dumps(meta)),
+                          **{name: getattr(self, name) for name in _ARRAYS}})
         return path
 
 
+def _write_npz(path: Path, arrays: dict) -> None:
+    """Write ``arrays`` as an uncompressed ``.npz`` to a unique temporary file beside
+    ``path`` and rename it into place; zip entries carry a fixed date (reproducible bytes)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle, zipfile.ZipFile(handle, "w") as archive:
+            for name, value in arrays.items():
+                info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                with archive.open(info, "w", force_zip64=True) as entry:
+                    np.lib.format.write_array(entry, np.asanyarray(value), allow_pickle=False)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _read_npz(path: Path, names: tuple[str, ...]) -> dict:
+    """Arrays ``names`` of an ``.npz``; a missing, truncated or foreign file is a
+    ``ValueError`` naming it."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            missing = [n for n in names if n not in data.files]
+            if missing:
+                raise ValueError(f"{path} is not a bvi_nb file: it lacks {missing}")
+            return {n: data[n] for n in names}
+    except FileNotFoundError:
+        raise
+    except (OSError, EOFError, zipfile.BadZipFile, KeyError) as err:
+        raise ValueError(f"{path} cannot be read (truncated or not an .npz written by "
+                         f"bvi_nb?): {err}") from None
+
+
 def load(path: str | os.PathLike) -> MonteCarloResult:
-    """Read a result written by :meth:`MonteCarloResult.save` (``allow_pickle=False``)."""
-    with np.load(Path(path), allow_pickle=False) as data:
-        meta = json.loads(str(data["metadata"]))
-        arrays = {name: data[name] for name in _ARRAYS}
-    return MonteCarloResult(output_labels=tuple(meta["output_labels"]), inputs=meta["inputs"],
-                            **arrays)
+    """Read a result written by :meth:`MonteCarloResult.save` (``allow_pickle=False``).
+
+    The arrays' shapes are checked against each other and the metadata (a file whose
+    shapes contradict it raises ``ValueError`` naming the file).
+    """
+    path = Path(path)
+    arrays = _read_npz(path, ("metadata",) + _ARRAYS)
+    try:
+        meta = json.loads(str(arrays.pop("metadata")))
+        labels, inputs = tuple(meta["output_labels"]), meta["inputs"]
+    except (ValueError, KeyError, TypeError) as err:
+        raise ValueError(f"{path}: unreadable metadata ({err})") from None
+    _check_shapes(path, arrays, len(labels), inputs)
+    return MonteCarloResult(output_labels=labels, inputs=inputs, **arrays)
+
+
+def _check_shapes(path: Path, arrays: dict, n_out: int, inputs: dict) -> None:
+    nt = arrays["t"].shape[0] if arrays["t"].ndim == 1 else -1
+    n_samples = inputs.get("n_samples") if isinstance(inputs, dict) else None
+    expected = {"t": (nt,), "mean": (nt, n_out), "std": (nt, n_out), "smooth": (nt, n_out),
+                "static": (nt, n_out), "smooth_daf": (n_out,),
+                "daf": (arrays["daf"].shape[0] if n_samples is None else n_samples, n_out)}
+    for name, shape in expected.items():
+        if arrays[name].shape != shape or arrays[name].dtype.kind != "f":
+            raise ValueError(
+                f"{path}: array {name!r} has shape {arrays[name].shape} ({arrays[name].dtype})"
+                f", but the metadata ({n_out} outputs, {n_samples} samples, {nt} steps) "
+                f"needs {shape} floats")
 
 
 def describe(obj) -> dict:
@@ -123,12 +192,78 @@ def describe(obj) -> dict:
         return {"type": type(obj).__name__, "kind": getattr(obj, "kind", None),
                 "length": float(obj.length), "width": float(obj.width),
                 "n_dof": int(obj.n_dof), "first_frequency_hz": float(obj.frequencies(1)[0]),
-                "rayleigh": [float(v) for v in obj.rayleigh]}
+                "rayleigh": None if getattr(obj, "rayleigh", None) is None
+                else [float(v) for v in obj.rayleigh]}
     if dataclasses.is_dataclass(obj):
         params = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
         params = {k: v for k, v in params.items() if v is None or np.isscalar(v)}
         return {"type": type(obj).__name__, **_jsonable(params)}
     return {"type": type(obj).__name__, "repr": repr(obj)}
+
+
+def _modal_damping(bridge, n_modes: int | None) -> np.ndarray:
+    """Damping ratios [-] of the retained modes (all for ``None``), for any damping model."""
+    ratios = getattr(bridge, "damping_ratios", None)
+    if callable(ratios):
+        return np.asarray(ratios(n_modes), dtype=float)
+    alpha, beta = bridge.rayleigh
+    omega = 2.0 * np.pi * bridge.frequencies(n_modes)
+    return alpha / (2.0 * omega) + beta * omega / 2.0
+
+
+def _canonical(obj) -> str:
+    """A text that changes with every number of ``obj`` (dataclasses, arrays, sequences)."""
+    if isinstance(obj, np.ndarray):
+        digest = hashlib.sha256(np.ascontiguousarray(obj).tobytes()).hexdigest()
+        return f"array({obj.dtype.str},{obj.shape},{digest})"
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        fields = ",".join(f"{f.name}={_canonical(getattr(obj, f.name))}"
+                          for f in dataclasses.fields(obj) if not f.name.startswith("_"))
+        return f"{type(obj).__name__}({fields})"
+    if isinstance(obj, list | tuple):
+        return "[" + ",".join(_canonical(o) for o in obj) + "]"
+    if isinstance(obj, dict):
+        return "{" + ",".join(f"{k!r}:{_canonical(v)}" for k, v in sorted(obj.items())) + "}"
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float | int | str | bool) or obj is None:
+        return repr(obj)
+    return f"{type(obj).__name__}:{obj!r}"
+
+
+def fingerprint(bridge, vehicle, psd, inputs: dict, n_modes: int | None = None) -> str:
+    """SHA-256 (hex) of everything that changes a number of a Monte Carlo run.
+
+    Hashes the bridge's mass and stiffness matrices (CSR data, indices and index pointers),
+    the damping ratios of the retained modes (rounded to 12 significant digits so that
+    eigensolver rounding does not matter) and the Rayleigh coefficients if any, the mesh
+    (node lines, dof map, girder and cross-beam lines), every parameter of the vehicle and
+    of the PSD, and the run's ``inputs`` (seed, speed, dt, outputs, versions ...). Two
+    bridges with the same frequencies but other matrices (``EI`` and mass both x4) differ.
+    """
+    h = hashlib.sha256()
+
+    def add(tag: str, data: bytes) -> None:
+        h.update(tag.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
+
+    for name in ("mass", "stiffness"):
+        matrix = getattr(bridge, name).tocsr(copy=True)
+        matrix.sum_duplicates()
+        matrix.sort_indices()
+        add(f"{name}.shape", np.asarray(matrix.shape, dtype=np.int64).tobytes())
+        add(f"{name}.data", np.asarray(matrix.data, dtype=np.float64).tobytes())
+        add(f"{name}.indices", np.asarray(matrix.indices, dtype=np.int64).tobytes())
+        add(f"{name}.indptr", np.asarray(matrix.indptr, dtype=np.int64).tobytes())
+    ratios = _modal_damping(bridge, n_modes)
+    add("damping_ratios", " ".join(f"{r:.12e}" for r in ratios).encode())
+    add("rayleigh", repr(getattr(bridge, "rayleigh", None)).encode())
+    for name in ("kind", "length", "width", "x_nodes", "y_nodes", "dof_map", "girder_lines",
+                 "cross_beam_lines"):
+        add(f"bridge.{name}", _canonical(getattr(bridge, name, None)).encode())
+    add("vehicle", _canonical(vehicle).encode())
+    add("psd", _canonical(psd).encode())
+    add("inputs", json.dumps(inputs, sort_keys=True).encode())
+    return h.hexdigest()
 
 
 def _jsonable(d: dict) -> dict:
@@ -303,16 +438,26 @@ def run(
     -------
     MonteCarloResult
     """
-    if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples < 1:
-        raise ValueError(f"n_samples must be a positive integer, got {n_samples}")
-    n_samples = int(n_samples)
-    chunk_size = min(n_samples, 500) if chunk_size is None else int(chunk_size)
-    if chunk_size < 1:
-        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+    n_samples = validation.count("n_samples", n_samples)
+    chunk_size = min(n_samples, 500) if chunk_size is None else validation.count(
+        "chunk_size", chunk_size)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ValueError(f"seed must be a non-negative int, got {seed!r}")
-    if not np.isfinite(speed) or speed <= 0:
-        raise ValueError(f"speed must be > 0 m/s, got {speed}")
+    speed = validation.positive("speed", speed, "m/s")
+    dx = validation.positive("dx", dx, "m")
+    approach = validation.non_negative("approach", approach, "m")
+    if n_terms is not None:
+        n_terms = validation.count("n_terms", n_terms, minimum=2)
+    _check_psd(psd)
+    if isinstance(executor, str):
+        with _named_executor(executor) as pool:
+            return run(bridge, vehicle, psd, n_samples=n_samples, seed=seed, speed=speed,
+                       lane_y=lane_y, nodes=nodes, points=points, dt=dt, n_modes=n_modes,
+                       chunk_size=chunk_size, executor=pool, progress=progress,
+                       approach=approach, dx=dx, n_terms=n_terms, checkpoint=checkpoint)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ValueError(f"executor must be a concurrent.futures.Executor, 'processes', "
+                         f"'none' or None, got {executor!r}")
     vehicle, crossing_kwargs, path_length, smooth = _plan(
         bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=points, dt=dt,
         n_modes=n_modes, approach=approach)
@@ -334,6 +479,9 @@ def run(
         "bvi_nb_version": __version__,
         "numpy_version": np.__version__,
     }
+    inputs["fingerprint"] = fingerprint(bridge, vehicle, psd, inputs, smooth.n_modes
+                                        if n_modes is not None else None)
+    _check_run_memory(n_samples, chunk_size, smooth, path_length, dx, n_terms, psd, vehicle)
 
     n_out = smooth.displacement.shape[2]
     acc = _Welford(smooth.displacement.shape[1:])
@@ -391,22 +539,89 @@ def run(
 
 def _save_checkpoint(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray,
                      done: int) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez(tmp, inputs=np.array(json.dumps(inputs, sort_keys=True)), done=np.array(done),
-             count=np.array(acc.count), mean=acc.mean, m2=acc.m2, daf=daf)
-    os.replace(tmp, path)
+    _write_npz(path, {"inputs": np.array(json.dumps(inputs, sort_keys=True)),
+                      "done": np.array(done), "count": np.array(acc.count), "mean": acc.mean,
+                      "m2": acc.m2, "daf": daf})
 
 
 def _resume(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray) -> int:
-    with np.load(path, allow_pickle=False) as data:
+    data = _read_npz(path, ("inputs", "done", "count", "mean", "m2", "daf"))
+    try:
         saved = json.loads(str(data["inputs"]))
-        if saved != json.loads(json.dumps(inputs, sort_keys=True)):
-            raise ValueError(
-                f"checkpoint {path} was made with other inputs; remove it or choose another "
-                "path (it is never overwritten silently)")
-        acc.count = int(data["count"])
-        acc.mean[...] = data["mean"]
-        acc.m2[...] = data["m2"]
-        daf[...] = data["daf"]
-        return int(data["done"])
+    except ValueError:
+        raise ValueError(f"checkpoint {path} has unreadable inputs; remove it") from None
+    if saved != json.loads(json.dumps(inputs, sort_keys=True)):
+        raise StaleCheckpointError(
+            f"checkpoint {path} was made with other inputs; remove it or choose another "
+            "path (it is never overwritten silently)")
+    done, count = int(data["done"]), int(data["count"])
+    shapes_ok = (data["mean"].shape == acc.mean.shape and data["m2"].shape == acc.m2.shape
+                 and data["daf"].shape == daf.shape and count == done
+                 and 0 <= done <= daf.shape[0])
+    if not shapes_ok:
+        raise ValueError(f"checkpoint {path} is inconsistent with its inputs (array shapes "
+                         f"or sample counts); remove it")
+    acc.count = count
+    acc.mean[...] = data["mean"]
+    acc.m2[...] = data["m2"]
+    daf[...] = data["daf"]
+    return done
+
+
+def _check_run_memory(n_samples, chunk_size, smooth, path_length, dx, n_terms, psd,
+                      vehicle) -> None:
+    """Refuse a run whose DAF array, accumulators, checkpoint and one chunk's profiles and
+    crossing would not fit in the memory limit."""
+    from .roughness import default_n_terms, profile_bytes
+    from .simulate import crossing_bytes
+
+    nt, n_out = smooth.displacement.shape[1:]
+    n_veh = smooth.contact_force.shape[2]
+    n_points = int(path_length / dx) + 2
+    terms = default_n_terms(psd, path_length, dx) if n_terms is None else n_terms
+    state = 8.0 * (n_samples * n_out + 2 * nt * n_out)  # daf + Welford mean, m2
+    chunk = (profile_bytes(chunk_size, n_points, terms)
+             + crossing_bytes(nt, chunk_size, n_veh, smooth.n_modes, n_out))
+    validation.check_memory(
+        f"a Monte Carlo run of {n_samples} samples in chunks of {chunk_size} "
+        f"({nt} steps, {smooth.n_modes} modes)", 2 * state + chunk,
+        hint="use a smaller chunk_size or fewer samples")
+
+
+@contextlib.contextmanager
+def _named_executor(name: str):
+    """``"processes"``: a process pool (workers exit with this process); ``"none"``: None."""
+    if name == "none":
+        yield None
+    elif name == "processes":
+        with ProcessPoolExecutor(initializer=exit_with_parent) as pool:
+            yield pool
+    else:
+        raise ValueError(f"executor {name!r} unknown; pass 'processes', 'none', None or a "
+                         "concurrent.futures.Executor")
+
+
+def exit_with_parent(poll_seconds: float = 1.0) -> None:
+    """Pool-worker initializer: make this process exit when its parent dies.
+
+    On Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` has the kernel kill the worker when its
+    parent process goes; everywhere a daemon thread also polls ``os.getppid()`` every
+    ``poll_seconds`` [s] and exits when the parent has changed (re-parented to init).
+    """
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(Exception):
+            import ctypes
+            import signal
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    if os.getppid() != parent or parent == 1:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll_seconds)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="bvi_nb-parent-watchdog").start()

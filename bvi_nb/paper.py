@@ -195,14 +195,20 @@ def pavement(name: str, preset: str | None = None) -> HondaPSD | ISO8608PSD:
     """
     if name not in PAVEMENTS:
         raise ValueError(f"unknown paper pavement {name!r}; choose one of {PAVEMENTS}")
-    if preset is None or preset == "calibrated":
+    key = None if preset is None else str(preset).strip().lower()
+    if key is None or key == "calibrated":
         return HondaPSD(a=CALIBRATED_A[name], b=CALIBRATION_B, f_min=CALIBRATION_F_MIN,
                         f_max=CALIBRATION_F_MAX)
-    if preset == "honda":
+    if key == "honda":
         return honda(name)
-    if preset.strip().upper() in ISO8608_CLASSES:
-        return iso8608(preset)
-    return honda(preset)
+    if key.upper() in ISO8608_CLASSES:
+        return iso8608(key)
+    if key.replace("_", " ") in HONDA_CONDITIONS or key in ("normal",):
+        return honda(key)
+    raise ValueError(
+        f"unknown pavement preset {preset!r}; choose one of 'calibrated', 'honda', a Honda "
+        f"condition {list(HONDA_CONDITIONS)} or an ISO 8608 class {list(ISO8608_CLASSES)} "
+        "(case-insensitive)")
 
 
 def calibrate_pavements(
