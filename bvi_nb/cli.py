@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import platform
+import shutil
 import sys
 import time
 from contextlib import contextmanager
@@ -18,6 +19,13 @@ from . import __version__
 OUTPUT_FILES = ("table1.csv", "summary.json")
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit code 2)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 @contextmanager
 def _executor(kind: str, workers: int):
     """Yield a concurrent.futures.Executor (or None) for ``--executor``."""
@@ -26,7 +34,9 @@ def _executor(kind: str, workers: int):
     elif kind == "processes":
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        from .montecarlo import exit_with_parent
+
+        with ProcessPoolExecutor(max_workers=workers, initializer=exit_with_parent) as pool:
             yield pool
     elif kind == "dask-local":
         try:
@@ -49,35 +59,108 @@ def _executor(kind: str, workers: int):
         raise SystemExit(f"unknown executor {kind!r}")
 
 
-def _paper(args: argparse.Namespace) -> int:
-    import matplotlib
+class _InputError(ValueError):
+    """A bad option or input: reported on one line of stderr, exit code 2."""
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from . import fitting, paper, plots, study
-    from .montecarlo import describe
+def _check_paper_options(args: argparse.Namespace) -> None:
+    """Validate every ``paper`` option that needs no bridge (before anything is created)."""
+    from . import paper
 
-    out = Path(args.out)
-    existing = [out / name for name in OUTPUT_FILES if (out / name).exists()]
-    if existing and not args.overwrite:
-        print(f"error: {existing[0]} exists from an earlier run; pass --overwrite to replace "
-              f"the results in {out}/ or choose another --out", file=sys.stderr)
-        return 2
-    out.mkdir(parents=True, exist_ok=True)
-    cases_dir = out / "cases"
-    cases_dir.mkdir(exist_ok=True)
-    workers = args.workers or os.cpu_count() or 1
-    presets = {"normal": args.normal, "damaged": args.damaged}
-    for name, preset in presets.items():
+    if args.samples < 2:
+        raise _InputError(f"--samples must be >= 2 (a standard deviation needs two samples), "
+                          f"got {args.samples}")
+    if args.seed < 0:
+        raise _InputError(f"--seed must be >= 0, got {args.seed}")
+    for option, value in (("--workers", args.workers), ("--chunk-size", args.chunk_size),
+                          ("--n-modes", args.n_modes)):
+        if value is not None and value < 1:
+            raise _InputError(f"{option} must be >= 1, got {value}")
+    for name in paper.PAVEMENTS:
+        preset = getattr(args, name)
         try:
             paper.pavement(name, preset)
         except ValueError as err:
-            print(f"error: --{name} {preset!r}: {err}", file=sys.stderr)
-            return 2
-    started = time.perf_counter()
-    bridge = paper.bridge()
+            raise _InputError(f"--{name} {preset!r}: {err}") from None
+    if args.executor == "dask-local":
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise _InputError("--executor dask-local needs dask.distributed: "
+                              "python -m pip install -e \".[parallel]\"") from None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise _InputError(f"--out {out} exists and is not a folder")
+
+
+@contextmanager
+def _locked(out: Path):
+    """Hold ``.<out>.lock`` beside ``out`` (an exclusive ``flock``, released even if the
+    process is killed); a second run into the same ``--out`` is refused."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    lock_path = out.parent / f".{out.name}.lock"
+    handle = lock_path.open("a+")
+    try:
+        try:
+            import fcntl
+
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # pragma: no cover - not POSIX: no lock
+            pass
+        except OSError:
+            handle.seek(0)
+            owner = handle.read().strip() or "?"
+            raise _InputError(f"another bvi-nb run (pid {owner}) is writing to {out}; wait "
+                              "for it to finish or choose another --out") from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"{os.getpid()}\n")
+        handle.flush()
+        yield
+    finally:
+        handle.close()
+
+
+def _siblings(out: Path, kind: str) -> list[Path]:
+    return sorted(out.parent.glob(f".{out.name}.{kind}-*"))
+
+
+def _prepare_out(out: Path, overwrite: bool) -> Path:
+    """Under the lock: recover from an interrupted swap, drop stale staging folders, refuse
+    to replace earlier results without ``--overwrite``; return the work folder that keeps
+    the per-case checkpoints between interrupted runs."""
+    old = _siblings(out, "old")
+    if old and not out.exists():  # killed between the two renames of _publish
+        os.replace(old[-1], out)
+    for stale in _siblings(out, "staging") + _siblings(out, "old"):
+        shutil.rmtree(stale, ignore_errors=True)
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        first = next(iter(sorted(out.iterdir())))
+        raise _InputError(f"{first} exists from an earlier run; pass --overwrite to replace "
+                          f"the results in {out}/ or choose another --out")
+    work = out.parent / f".{out.name}.partial"
+    (work / "cases").mkdir(parents=True, exist_ok=True)
+    return work
+
+
+def _publish(stage: Path, out: Path) -> None:
+    """Put the finished ``stage`` folder in place of ``out`` by renames (never mixed)."""
+    if out.exists():
+        old = out.parent / f".{out.name}.old-{os.getpid()}"
+        os.replace(out, old)
+        os.replace(stage, out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(stage, out)
+
+
+def _run_cases(args, bridge, presets: dict, work: Path) -> dict:
+    """Run the four cases with checkpoints in ``work``; finished cases are reused."""
+    from . import study
+    from .montecarlo import StaleCheckpointError
+
     results = {}
+    workers = args.workers or os.cpu_count() or 1
     with _executor(args.executor, workers) as executor:
         chunk = args.chunk_size
         if chunk is None and executor is not None:
@@ -86,31 +169,95 @@ def _paper(args: argparse.Namespace) -> int:
             name = f"{pavement}_vehicle_{vehicle}"
             if not args.quiet:
                 print(f"case {name}: {args.samples} samples", flush=True)
-            checkpoint = cases_dir / f"{name}.checkpoint.npz"
-            res = study.run_case(pavement, vehicle, n_samples=args.samples, seed=args.seed,
-                                 n_modes=args.n_modes, chunk_size=chunk, executor=executor,
-                                 progress=not args.quiet, bridge=bridge,
-                                 checkpoint=checkpoint, preset=presets[pavement])
-            res.save(cases_dir / f"{name}.npz", overwrite=True)
-            checkpoint.unlink(missing_ok=True)
+            checkpoint = work / "cases" / f"{name}.checkpoint.npz"
+            options = dict(n_samples=args.samples, seed=args.seed, n_modes=args.n_modes,
+                           chunk_size=chunk, executor=executor, progress=not args.quiet,
+                           bridge=bridge, checkpoint=checkpoint, preset=presets[pavement])
+            try:
+                res = study.run_case(pavement, vehicle, **options)
+            except StaleCheckpointError as err:
+                if not args.overwrite:
+                    raise _InputError(f"{err}; pass --overwrite to discard it") from None
+                checkpoint.unlink()  # --overwrite clears stale checkpoints
+                res = study.run_case(pavement, vehicle, **options)
             results[(pavement, vehicle)] = res
+    return results
 
+
+def _paper(args: argparse.Namespace) -> int:
+    from . import paper
+
+    _check_paper_options(args)
+    out = Path(args.out)
+    started = time.perf_counter()
+    presets = {name: getattr(args, name) for name in paper.PAVEMENTS}
+    with _locked(out):
+        bridge = paper.bridge()
+        if args.n_modes is not None and args.n_modes > bridge.n_dof:
+            raise _InputError(f"--n-modes must be <= {bridge.n_dof} (the bridge's dofs), "
+                              f"got {args.n_modes}")
+        work = _prepare_out(out, args.overwrite)
+        results = _run_cases(args, bridge, presets, work)
+        stage = out.parent / f".{out.name}.staging-{os.getpid()}"
+        stage.mkdir()
+        try:
+            rows = _write_outputs(args, bridge, presets, results, stage, started)
+            _publish(stage, out)
+        except BaseException:
+            shutil.rmtree(stage, ignore_errors=True)
+            raise
+        shutil.rmtree(work, ignore_errors=True)
+    if not args.quiet:
+        from . import study
+
+        print(study.format_table1(rows))
+        print(f"wrote {out}/table1.csv, summary.json, figures and cases/*.npz in "
+              f"{time.perf_counter() - started:.1f} s")
+    return 0
+
+
+def _json_safe(value):
+    """``value`` with NaN and infinities replaced by ``None`` (strict JSON)."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
+                   started: float) -> list[dict]:
+    """Write the case files, table, figures and summary into ``stage``; return Table 1."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import scipy
+
+    from . import fitting, paper, plots, study
+    from .montecarlo import describe
+
+    cases = []
+    for (pavement, vehicle), res in results.items():
+        cases.append(res.save(stage / "cases" / f"{pavement}_vehicle_{vehicle}.npz").name)
     rows = study.table1(results)
-    study.write_table1_csv(rows, out / "table1.csv")
+    study.write_table1_csv(rows, stage / "table1.csv")
     figures = []
 
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     plots.plot_psd({f"{p} ({presets[p]}, ISO {paper.pavement(p, presets[p]).iso_class()})":
                     paper.pavement(p, presets[p]) for p in paper.PAVEMENTS}, ax=ax)
     ax.set_title("Roughness PSDs of the paper's pavements")
-    figures.append(_save(fig, out / "fig_roughness_psd.png"))
+    figures.append(_save(fig, stage / "fig_roughness_psd.png"))
     fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
     plots.plot_mesh(bridge, ax=ax, lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES)
-    figures.append(_save(fig, out / "fig2_mesh.png"))
+    figures.append(_save(fig, stage / "fig2_mesh.png"))
     for number, vehicle in ((3, "I"), (4, "II")):
         by_pavement = {p: results[(p, vehicle)] for p in paper.PAVEMENTS}
         axes = plots.plot_statistics(by_pavement, title=f"Fig. {number}: Vehicle {vehicle}")
-        figures.append(_save(axes[0, 0].figure, out / f"fig{number}_vehicle_{vehicle}.png"))
+        figures.append(_save(axes[0, 0].figure, stage / f"fig{number}_vehicle_{vehicle}.png"))
     fits_summary = {}
     for number, vehicle in ((5, "I"), (6, "II")):
         by_pavement = {p: results[(p, vehicle)] for p in paper.PAVEMENTS}
@@ -127,10 +274,9 @@ def _paper(args: argparse.Namespace) -> int:
         axes = plots.plot_daf_histograms(by_pavement, fits,
                                          title=f"Fig. {number}: DAF, Vehicle {vehicle}")
         figures.append(_save(axes[0, 0].figure,
-                             out / f"fig{number}_daf_vehicle_{vehicle}.png"))
+                             stage / f"fig{number}_daf_vehicle_{vehicle}.png"))
 
-    import scipy
-
+    workers = args.workers or os.cpu_count() or 1
     summary = {
         "first_frequency_hz": float(bridge.frequencies(1)[0]),
         "span_m": float(bridge.length),
@@ -145,16 +291,14 @@ def _paper(args: argparse.Namespace) -> int:
         "dt_s": {f"{p}/{v}": r.inputs["dt"] for (p, v), r in results.items()},
         "table1": rows,
         "double_lognormal_fits": fits_summary,
+        "cases": [f"cases/{name}" for name in cases],
         "figures": [f.name for f in figures],
         "versions": {"bvi_nb": __version__, "python": platform.python_version(),
                      "numpy": np.__version__, "scipy": scipy.__version__},
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    if not args.quiet:
-        print(study.format_table1(rows))
-        print(f"wrote {out}/table1.csv, summary.json, {len(figures)} figures and "
-              f"cases/*.npz in {summary['seconds_elapsed']:.1f} s")
-    return 0
+    text = json.dumps(_json_safe(summary), indent=2, allow_nan=False) + "\n"
+    (stage / "summary.json").write_text(text)
+    return rows
 
 
 def _save(fig, path: Path) -> Path:
@@ -167,17 +311,17 @@ def _save(fig, path: Path) -> Path:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``bvi-nb`` argument parser."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="bvi-nb", description="Bridge-vehicle interaction random vibration (bvi_nb).")
     parser.add_argument("--version", action="version", version=f"bvi_nb {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     p = sub.add_parser(
         "paper", help="reproduce the seed paper's study (Table 1, Figs 2-6) to files",
         description="Run the Monte Carlo study of Song, Biondini & Bergman for Vehicles I "
                     "and II on normal and damaged pavement and write table1.csv, "
                     "summary.json, PNG figures and per-case .npz results.")
     p.add_argument("--samples", type=int, default=1000,
-                   help="roughness samples per case (default: 1000, as the paper)")
+                   help="roughness samples per case, >= 2 (default: 1000, as the paper)")
     p.add_argument("--seed", type=int, default=None,
                    help="root seed; sample k uses SeedSequence(seed) child k "
                         "(default: bvi_nb.paper.SEED)")
@@ -200,7 +344,9 @@ def build_parser() -> argparse.ArgumentParser:
                             f"'{honda_name}'), a Honda condition ('very good', 'good', "
                             "'ordinary', 'damaged') or an ISO 8608 class A-H")
     p.add_argument("--overwrite", action="store_true",
-                   help="replace results of an earlier run in --out")
+                   help="replace results of an earlier run in --out (they stay intact until "
+                        "the new ones are complete) and discard checkpoints of an "
+                        "interrupted run with other inputs")
     p.add_argument("--quiet", action="store_true", help="no progress bars or table")
     return parser
 
@@ -208,16 +354,25 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``bvi-nb`` command."""
     args = build_parser().parse_args(argv)
-    if args.command == "paper":
-        from . import paper
+    try:
+        if args.command == "paper":
+            from . import paper
 
-        if args.seed is None:
-            args.seed = paper.SEED
-        if args.samples < 1:
-            print("error: --samples must be >= 1", file=sys.stderr)
-            return 2
-        return _paper(args)
+            if args.seed is None:
+                args.seed = paper.SEED
+            return _paper(args)
+    except (ValueError, OSError) as err:  # bad input or unusable --out: one line
+        print(f"error: {_one_line(err)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted: rerun the same command to resume from the checkpoints",
+              file=sys.stderr)
+        return 130
     return 2  # pragma: no cover
+
+
+def _one_line(err: BaseException) -> str:
+    return " ".join(str(err).split())
 
 
 if __name__ == "__main__":  # pragma: no cover

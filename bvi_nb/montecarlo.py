@@ -28,9 +28,9 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 import threading
 import time
+import uuid
 import zipfile
 from collections.abc import Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
@@ -121,9 +121,9 @@ def _write_npz(path: Path, arrays: dict) -> None:
     """Write ``arrays`` as an uncompressed ``.npz`` to a unique temporary file beside
     ``path`` and rename it into place; zip entries carry a fixed date (reproducible bytes)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}-{uuid.uuid4().hex[:12]}.tmp")
     try:
-        with os.fdopen(fd, "wb") as handle, zipfile.ZipFile(handle, "w") as archive:
+        with open(tmp, "xb") as handle, zipfile.ZipFile(handle, "w") as archive:
             for name, value in arrays.items():
                 info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
                 with archive.open(info, "w", force_zip64=True) as entry:
