@@ -143,8 +143,31 @@ def _prepare_out(out: Path, overwrite: bool) -> Path:
     return work
 
 
+@contextmanager
+def _signals_deferred():
+    """Hold SIGINT and SIGTERM (main thread, POSIX) until the block is done."""
+    import signal
+
+    held = {signal.SIGINT, signal.SIGTERM}
+    try:
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError, OSError):  # not POSIX or not the main thread
+        previous = None
+    try:
+        yield
+    finally:
+        if previous is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def _publish(stage: Path, out: Path) -> None:
-    """Put the finished ``stage`` folder in place of ``out`` by renames (never mixed)."""
+    """Put the finished ``stage`` folder in place of ``out`` by renames (never mixed);
+    Ctrl-C is held during the swap, a killed run is recovered by :func:`_prepare_out`."""
+    with _signals_deferred():
+        _swap(stage, out)
+
+
+def _swap(stage: Path, out: Path) -> None:
     if out.exists():
         old = out.parent / f".{out.name}.old-{os.getpid()}"
         os.replace(out, old)

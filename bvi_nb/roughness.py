@@ -523,7 +523,7 @@ def sample(
 
     df = 1.0 / (2.0 * n_terms * dx)
     points_per_period = 2 * n_terms  # M = 1 / (df dx)
-    terms_to_cutoff = int(np.ceil(psd.f_max / df))
+    terms_to_cutoff = int(np.ceil(psd.f_max / df * (1 - 1e-12)))  # dx = 1/(2 f_max) is fine
     if points_per_period < 2 * terms_to_cutoff:
         raise ValueError(
             f"aliasing: M = {points_per_period} grid points per period < 2N = "
