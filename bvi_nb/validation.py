@@ -2,7 +2,7 @@
 
 Every public function of :mod:`bvi_nb` that takes a physical quantity checks it with one of
 these helpers before any heavy work, so a wrong input fails at once with a message of the
-form ``"speed must be a real number [m/s], got True (bool)"``.
+form ``"speed must be a real number in m/s, got True (bool)"``.
 
 * :func:`real` -- a real scalar: rejects ``bool`` (``True`` is not a speed), strings,
   ``None``, complex numbers, arrays, NaN and infinities.
@@ -122,7 +122,7 @@ def _describe(value: object) -> str:
 
 
 def _unit(unit: str) -> str:
-    return f" [{unit}]" if unit else ""
+    return f" {unit}" if unit else ""
 
 
 def real(name: str, value: object, unit: str = "") -> float:
@@ -134,10 +134,11 @@ def real(name: str, value: object, unit: str = "") -> float:
     if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
         value = value[()]
     if (isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real)):
-        raise ValueError(f"{name} must be a real number{_unit(unit)}, got {_describe(value)}")
+        in_unit = f" in {unit}" if unit else ""
+        raise ValueError(f"{name} must be a real number{in_unit}, got {_describe(value)}")
     out = float(value)
     if not np.isfinite(out):
-        raise ValueError(f"{name} must be finite{_unit(unit)}, got {value!r}")
+        raise ValueError(f"{name} must be finite, got {value!r}")
     return out
 
 
