@@ -254,6 +254,8 @@ class Bridge:
                 raise ValueError(f"n={n} exceeds the number of dofs ({self.n_dof})")
         if self.n_dof <= DENSE_EIGEN_LIMIT or n is None or n >= self.n_dof - 1:
             if "dense" not in self._cache:
+                validation.check_memory(f"the dense eigenproblem of {self.n_dof} dofs",
+                                        4 * 8.0 * self.n_dof**2, hint="retain fewer modes")
                 lam, phi = scipy.linalg.eigh(self.stiffness.toarray(), self.mass.toarray())
                 self._cache["dense"] = (lam, _fix_signs(phi))
             lam, phi = self._cache["dense"]

@@ -170,6 +170,15 @@ def _weight(vehicle) -> float:
     return float(vehicle.weight)
 
 
+def _check_vehicle_entries(vehicle) -> None:
+    """Lane and entry of each ``(vehicle, lane_y, entry_x)`` entry must be real numbers."""
+    if isinstance(vehicle, Sequence) and not isinstance(vehicle, str):
+        for item in vehicle:
+            if isinstance(item, Sequence) and len(item) in (2, 3):
+                for name, value in zip(("lane_y", "entry_x"), item[1:], strict=False):
+                    validation.real(name, value, "m")
+
+
 def _node_numbers(nodes) -> list[int] | None:
     """``nodes`` as a non-empty list of integer node numbers (``None`` stays ``None``)."""
     if nodes is None:
@@ -463,6 +472,7 @@ def default_dt(bridge, vehicle, *, speed: float, lane_y: float | None = None,
         f_road = validation.positive("f_road", f_road, "cycle/m")
     if lane_y is not None:
         validation.real("lane_y", lane_y, "m")
+    _check_vehicle_entries(vehicle)
     placements = _placements(vehicle, lane_y, bridge)
     rear = min(p.entry_x - approach for p in placements)
     crossing_time = (bridge.length - rear) / speed
@@ -536,6 +546,11 @@ def crossing(
     if n_modes is not None:
         n_modes = validation.count("n_modes", n_modes, maximum=bridge.n_dof)
     nodes = _node_numbers(nodes)
+    _check_vehicle_entries(vehicle)
+    if points is not None:
+        for point in np.atleast_2d(np.asarray(points, dtype=object)):
+            for coordinate in point:
+                validation.real("output point coordinate", coordinate, "m")
     placements = _placements(vehicle, lane_y, bridge)
     for place in placements:
         bridge.check_lane(place.lane_y)

@@ -79,6 +79,9 @@ def test_the_paper_default_dt_passes_the_bridge_rule():
     (lambda b: crossing(b, MovingForce(1e5), speed=10.0, dt=True), "dt"),
     (lambda b: crossing(b, MovingForce(1e5), speed=10.0, free_time=True), "free_time"),
     (lambda b: crossing(b, MovingForce(1e5), speed=10.0, lane_y=True), "lane_y"),
+    (lambda b: crossing(b, [(MovingForce(1e5), True, 0.0)], speed=10.0), "lane_y"),
+    (lambda b: crossing(b, MovingForce(1e5), speed=10.0, points=[(True, 0.0)]),
+     "output point coordinate"),
     (lambda b: bridges.beam(True, EI, MU, 10), "length"),
     (lambda b: bridges.beam(L, EI, True, 10), "mass_per_length"),
     (lambda b: roughness.HondaPSD(a=True), "roughness coefficient a"),
@@ -200,6 +203,8 @@ def test_saves_use_distinct_temporary_files_and_reproducible_bytes(beam, tmp_pat
     lambda b: bridges.beam(L, EI, MU, 10**9),
     lambda b: bridges.plate(L, 10.0, 10**5, 10**4, thickness=0.2, youngs_modulus=3e10,
                             poisson_ratio=0.2, density=2400.0),
+    lambda b: bridges.plate(L, 10.0, 200, 100, thickness=0.2, youngs_modulus=3e10,
+                            poisson_ratio=0.2, density=2400.0).frequencies(),
 ])
 def test_requests_beyond_the_memory_limit_are_refused_with_the_estimate(beam, make):
     with pytest.raises(ValueError, match=r"would need about .* more than the memory limit"):
