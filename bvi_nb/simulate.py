@@ -518,7 +518,12 @@ def crossing(
         Time step [s]; default 1/20 of the shortest of the vehicle period and the period of
         the highest roughness frequency at this speed (and at most 1/50 of the bridge's
         first period and 1/200 of the crossing). Rounded down so the crossing is a whole
-        number of steps. Must resolve both with at least 10 steps per period.
+        number of steps. Must resolve both with at least 10 steps per period, and so must
+        every retained bridge mode up to the excitation frequency ``f_exc`` (the largest
+        of the bridge's first, the vehicles' and the highest roughness frequency ``v
+        f_max``); retained modes in ``(f_exc, 2 f_exc]`` with fewer steps warn, higher ones
+        are left to Newmark's unconditional stability (``Crossing.info["dt_check"]``
+        counts them; ``benchmarks/dt_bridge_modes.py`` measures the errors).
     n_modes : int, optional
         Number of bridge modes retained; ``None`` = all (the full FE model).
     nodes : sequence of int, optional
