@@ -67,17 +67,8 @@ def _check_paper_options(args: argparse.Namespace) -> None:
     """Validate every ``paper`` option that needs no bridge (before anything is created)."""
     from . import paper
 
-    if args.samples < 2:
-        raise _InputError(f"--samples must be >= 2 (a standard deviation needs two samples), "
-                          f"got {args.samples}")
-    if args.seed < 0:
-        raise _InputError(f"--seed must be >= 0, got {args.seed}")
-    for option, value in (("--workers", args.workers), ("--chunk-size", args.chunk_size),
-                          ("--n-modes", args.n_modes)):
-        if value is not None and value < 1:
-            raise _InputError(f"{option} must be >= 1, got {value}")
-    for name in paper.PAVEMENTS:
-        preset = getattr(args, name)
+    _check_counts(args)
+    for name, preset in _pavement_presets(args).items():
         try:
             paper.pavement(name, preset)
         except ValueError as err:
@@ -91,6 +82,25 @@ def _check_paper_options(args: argparse.Namespace) -> None:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise _InputError(f"--out {out} exists and is not a folder")
+
+
+def _pavement_presets(args: argparse.Namespace) -> dict:
+    """The roughness preset of each paper pavement: ``--normal``/``--damaged`` or
+    ``--preset``'s."""
+    return {"normal": args.normal or args.preset, "damaged": args.damaged or args.preset}
+
+
+def _check_counts(args: argparse.Namespace) -> None:
+    """``--samples >= 2``, ``--seed >= 0`` and counts ``>= 1`` (any sub-command)."""
+    if args.samples < 2:
+        raise _InputError(f"--samples must be >= 2 (a standard deviation needs two samples), "
+                          f"got {args.samples}")
+    if args.seed < 0:
+        raise _InputError(f"--seed must be >= 0, got {args.seed}")
+    for option in ("workers", "chunk_size", "n_modes"):
+        value = getattr(args, option, None)
+        if value is not None and value < 1:
+            raise _InputError(f"--{option.replace('_', '-')} must be >= 1, got {value}")
 
 
 @contextmanager
@@ -213,9 +223,9 @@ def _paper(args: argparse.Namespace) -> int:
     _check_paper_options(args)
     out = Path(args.out)
     started = time.perf_counter()
-    presets = {name: getattr(args, name) for name in paper.PAVEMENTS}
+    presets = _pavement_presets(args)
     with _locked(out):
-        bridge = paper.bridge()
+        bridge = paper.bridge(damping=args.preset)
         if args.n_modes is not None and args.n_modes > bridge.n_dof:
             raise _InputError(f"--n-modes must be <= {bridge.n_dof} (the bridge's dofs), "
                               f"got {args.n_modes}")
@@ -302,6 +312,8 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
     workers = args.workers or os.cpu_count() or 1
     summary = {
         "first_frequency_hz": float(bridge.frequencies(1)[0]),
+        "preset": args.preset,
+        "bridge": describe(bridge),
         "span_m": float(bridge.length),
         "samples": args.samples,
         "seed": args.seed,
@@ -322,6 +334,60 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
     text = json.dumps(_json_safe(summary), indent=2, allow_nan=False) + "\n"
     (stage / "summary.json").write_text(text)
     return rows
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    """``bvi-nb calibrate``: rerun the joint fit behind ``paper.PRESETS`` to a JSON record."""
+    from . import paper
+
+    _check_counts(args)
+    out = Path(args.out)
+    if out.exists() and not args.overwrite:
+        raise _InputError(f"{out} exists; pass --overwrite to replace it")
+    started = time.perf_counter()
+    with _executor(args.executor, args.workers or os.cpu_count() or 1) as executor:
+        result = paper.calibrate(n_samples=args.samples, seed=args.seed, n_modes=args.n_modes,
+                                 executor=executor)
+    record = result.to_dict()
+    record["n_modes"] = "full FE" if args.n_modes is None else args.n_modes
+    record["seconds_elapsed"] = round(time.perf_counter() - started, 1)
+    record["command"] = (f"bvi-nb calibrate --samples {args.samples} --seed {args.seed}"
+                         + ("" if args.n_modes is None else f" --n-modes {args.n_modes}"))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(record, indent=1) + "\n")
+    os.replace(tmp, out)
+    if not args.quiet:
+        print(f"f2 = {result.f2_hz:.4g} Hz, a = {result.a}; wrote {out} in "
+              f"{record['seconds_elapsed']} s")
+    return 0
+
+
+def _sensitivity(args: argparse.Namespace) -> int:
+    """``bvi-nb sensitivity``: the documented one-change variants of the paper preset."""
+    from . import study
+
+    _check_counts(args)
+    out = Path(args.out)
+    if out.exists() and not args.overwrite:
+        raise _InputError(f"{out} exists; pass --overwrite to replace it")
+    started = time.perf_counter()
+    variants = study.sensitivity_variants(args.preset)
+    with _executor(args.executor, args.workers or os.cpu_count() or 1) as executor:
+        rows = study.sensitivity(variants, n_samples=args.samples, seed=args.seed,
+                                 preset=args.preset, executor=executor)
+    record = {"preset": args.preset, "n_samples": args.samples, "seed": args.seed,
+              "seconds_elapsed": round(time.perf_counter() - started, 1),
+              "command": f"bvi-nb sensitivity --samples {args.samples} --seed {args.seed} "
+                         f"--preset {args.preset}",
+              "rows": study.sensitivity_record(rows)}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(record, indent=1) + "\n")
+    os.replace(tmp, out)
+    if not args.quiet:
+        print(study.format_sensitivity(rows))
+    return 0
 
 
 def _save(fig, path: Path) -> Path:
@@ -360,10 +426,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="samples per batched time march (default: spread over workers)")
     p.add_argument("--n-modes", type=int, default=None,
                    help="bridge modes retained (default: all, the full FE model)")
+    p.add_argument("--preset", choices=("calibrated", "literal"), default="calibrated",
+                   help="the paper's unknowns (bridge damping and pavement levels): "
+                        "'calibrated' (default: Rayleigh 2%% at 3.45 Hz and the fitted f2, "
+                        "pavements fitted jointly) or 'literal' (Rayleigh 2%% in modes 1 and "
+                        "2, pavements fitted at that damping); see bvi_nb.paper.PRESETS")
     for name, honda_name in (("normal", "ordinary"), ("damaged", "damaged")):
-        p.add_argument(f"--{name}", default="calibrated", metavar="PRESET",
-                       help=f"roughness of the paper's {name} pavement: 'calibrated' (default, "
-                            "fitted to the paper's Table 1), 'honda' (uncalibrated Honda "
+        p.add_argument(f"--{name}", default=None, metavar="PRESET",
+                       help=f"roughness of the paper's {name} pavement (default: --preset's): "
+                            "'calibrated' or 'literal' (fitted to the paper's Table 1), "
+                            "'honda' (uncalibrated Honda "
                             f"'{honda_name}'), a Honda condition ('very good', 'good', "
                             "'ordinary', 'damaged') or an ISO 8608 class A-H")
     p.add_argument("--overwrite", action="store_true",
@@ -371,19 +443,49 @@ def build_parser() -> argparse.ArgumentParser:
                         "the new ones are complete) and discard checkpoints of an "
                         "interrupted run with other inputs")
     p.add_argument("--quiet", action="store_true", help="no progress bars or table")
+
+    c = sub.add_parser(
+        "calibrate", help="refit the paper's unknowns (damping f2, pavement levels) to Table 1",
+        description="Joint least-squares fit of the second Rayleigh frequency f2 and the two "
+                    "pavements' roughness coefficients to the paper's Table 1 "
+                    "(bvi_nb.paper.calibrate); writes the profile over f2 as JSON.")
+    c.add_argument("--samples", type=int, default=1000, help="samples per run (default 1000)")
+    c.add_argument("--seed", type=int, default=None, help="root seed (default paper.SEED)")
+    c.add_argument("--n-modes", type=int, default=None, help="modes (default: full FE model)")
+    c.add_argument("--executor", choices=("processes", "none"), default="processes",
+                   help="a local process pool (default) or this process")
+    c.add_argument("--workers", type=int, default=None, help="worker processes (default: CPUs)")
+    c.add_argument("--out", default="calibration.json", help="output JSON file")
+    c.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    c.add_argument("--quiet", action="store_true", help="no summary line")
+
+    v = sub.add_parser(
+        "sensitivity", help="Table 1 under one-change variants of the paper preset",
+        description="Approach, diaphragm, lane, cut-offs, torsional mass, mesh and convergence "
+                    "variants of the calibrated preset (bvi_nb.study.sensitivity_variants); "
+                    "writes the rows as JSON and prints the table.")
+    v.add_argument("--samples", type=int, default=1000, help="samples per run (default 1000)")
+    v.add_argument("--seed", type=int, default=None, help="root seed (default paper.SEED)")
+    v.add_argument("--preset", choices=("calibrated", "literal"), default="calibrated")
+    v.add_argument("--executor", choices=("processes", "none"), default="processes")
+    v.add_argument("--workers", type=int, default=None, help="worker processes (default: CPUs)")
+    v.add_argument("--out", default="sensitivity.json", help="output JSON file")
+    v.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    v.add_argument("--quiet", action="store_true", help="do not print the table")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``bvi-nb`` command."""
     args = build_parser().parse_args(argv)
+    commands = {"paper": _paper, "calibrate": _calibrate, "sensitivity": _sensitivity}
     try:
-        if args.command == "paper":
+        if args.command in commands:
             from . import paper
 
             if args.seed is None:
                 args.seed = paper.SEED
-            return _paper(args)
+            return commands[args.command](args)
     except (ValueError, OSError) as err:  # bad input or unusable --out: one line
         print(f"error: {_one_line(err)}", file=sys.stderr)
         return 2

@@ -192,13 +192,23 @@ def describe(obj) -> dict:
         return {"type": type(obj).__name__, "kind": getattr(obj, "kind", None),
                 "length": float(obj.length), "width": float(obj.width),
                 "n_dof": int(obj.n_dof), "first_frequency_hz": float(obj.frequencies(1)[0]),
-                "rayleigh": None if getattr(obj, "rayleigh", None) is None
-                else [float(v) for v in obj.rayleigh]}
+                "damping": _describe_damping(obj)}
     if dataclasses.is_dataclass(obj):
         params = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
         params = {k: v for k, v in params.items() if v is None or np.isscalar(v)}
         return {"type": type(obj).__name__, **_jsonable(params)}
     return {"type": type(obj).__name__, "repr": repr(obj)}
+
+
+def _describe_damping(bridge) -> dict:
+    """The damping law's type and parameters, and the ratios of the first modes."""
+    law = bridge.damping_law
+    out = {"law": type(law).__name__}
+    if bridge.rayleigh is not None:
+        out["rayleigh"] = [float(v) for v in bridge.rayleigh]
+    n = min(bridge.n_dof, 20)
+    out["ratios_first_modes"] = [float(r) for r in bridge.damping_ratios(n)]
+    return out
 
 
 def _modal_damping(bridge, n_modes: int | None) -> np.ndarray:
@@ -228,6 +238,8 @@ def _canonical(obj) -> str:
         obj = obj.item()
     if isinstance(obj, float | int | str | bool) or obj is None:
         return repr(obj)
+    if callable(obj):  # a function: its name (its numbers enter through the damping ratios)
+        return f"callable:{getattr(obj, '__module__', '')}.{getattr(obj, '__qualname__', '')}"
     return f"{type(obj).__name__}:{obj!r}"
 
 
@@ -257,6 +269,7 @@ def fingerprint(bridge, vehicle, psd, inputs: dict, n_modes: int | None = None) 
     ratios = _modal_damping(bridge, n_modes)
     add("damping_ratios", " ".join(f"{r:.12e}" for r in ratios).encode())
     add("rayleigh", repr(getattr(bridge, "rayleigh", None)).encode())
+    add("damping_law", _canonical(getattr(bridge, "damping_law", None)).encode())
     for name in ("kind", "length", "width", "x_nodes", "y_nodes", "dof_map", "girder_lines",
                  "cross_beam_lines"):
         add(f"bridge.{name}", _canonical(getattr(bridge, name, None)).encode())

@@ -238,7 +238,7 @@ def test_the_memory_limit_is_documented_and_overridable(beam, monkeypatch):
     (lambda b: small_run(b, executor="threads"), r"executor 'threads' unknown"),
     (lambda b: small_run(b, executor=object()), r"executor must be a concurrent"),
     (lambda b: paper.pavement("normal", "excellent"),
-     r"unknown pavement preset 'excellent'; choose one of 'calibrated', 'honda'.*'A'"),
+     r"unknown pavement preset 'excellent'; choose one of 'calibrated'.*'honda'.*'A'"),
     (lambda b: roughness.honda("good", b=np.nan), r"exponent b must be finite"),
     (lambda b: fitting.fit_double_lognormal(np.r_[np.full(19, 5.0), np.nextafter(5.0, 6)]),
      r"nearly constant"),
