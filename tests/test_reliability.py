@@ -147,6 +147,22 @@ def test_stale_checkpoint_of_a_bridge_with_the_same_frequencies_is_refused(tmp_p
     assert first.inputs["fingerprint"] != small_run(heavy).inputs["fingerprint"]
 
 
+def test_the_fingerprint_follows_modal_damping_of_any_law(tmp_path):
+    base = bridges.beam(L, EI, MU, 12)
+    two = base.with_damping(np.full(base.n_dof, 0.02))
+    three = base.with_damping(np.full(base.n_dof, 0.03))
+    assert two.rayleigh is None and three.rayleigh is None
+    ckpt = tmp_path / "ckpt.npz"
+    small_run(two, checkpoint=ckpt)
+    with pytest.raises(montecarlo.StaleCheckpointError, match="other inputs"):
+        small_run(three, checkpoint=ckpt)
+    # a law given as a function: its numbers count, not the function object's address
+    laws = [base.with_damping(lambda f: 0.02 + 0 * f) for _ in range(2)]
+    assert laws[0].damping_law is not laws[1].damping_law
+    assert (montecarlo.fingerprint(laws[0], None, PSD, {}, 4)
+            == montecarlo.fingerprint(laws[1], None, PSD, {}, 4))
+
+
 @pytest.mark.parametrize("name, shape", [("daf", (3, 1)), ("mean", (5, 1)),
                                          ("smooth_daf", (2,))])
 def test_load_refuses_arrays_that_contradict_the_metadata(beam, tmp_path, name, shape):
