@@ -36,6 +36,8 @@ from functools import cached_property
 
 import numpy as np
 
+from . import validation
+
 __all__ = ["GRAVITY", "Axle", "MovingForce", "MovingMass", "Oscillator", "Placement",
            "QuarterCar", "RigidVehicle", "Vehicle", "Wheel", "hs20_truck", "two_axle_truck"]
 
@@ -44,8 +46,7 @@ GRAVITY = 9.81
 
 
 def _positive(name: str, value: float, unit: str) -> None:
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be > 0 {unit}, got {value}")
+    validation.positive(name, value, unit)
 
 
 @dataclass(frozen=True)
@@ -106,8 +107,7 @@ class Oscillator:
     def __post_init__(self) -> None:
         _positive("mass", self.mass, "kg")
         _positive("stiffness", self.stiffness, "N/m")
-        if not np.isfinite(self.damping) or self.damping < 0:
-            raise ValueError(f"damping must be >= 0 kg/s, got {self.damping}")
+        validation.non_negative("damping", self.damping, "kg/s")
 
     @property
     def weight(self) -> float:
@@ -136,8 +136,7 @@ class Oscillator:
 
 
 def _non_negative(name: str, value: float, unit: str) -> None:
-    if not np.isfinite(value) or value < 0:
-        raise ValueError(f"{name} must be >= 0 {unit}, got {value}")
+    validation.non_negative(name, value, unit)
 
 
 @dataclass(frozen=True)
@@ -353,8 +352,7 @@ class Axle:
     roll_inertia: float | None = None
 
     def __post_init__(self) -> None:
-        if not np.isfinite(self.offset):
-            raise ValueError(f"offset must be finite [m], got {self.offset}")
+        validation.real("offset", self.offset, "m")
         _positive("mass", self.mass, "kg")
         _positive("suspension_stiffness", self.suspension_stiffness, "N/m")
         _non_negative("suspension_damping", self.suspension_damping, "N s/m")
@@ -555,9 +553,8 @@ class Placement:
             raise ValueError(
                 f"vehicle must be a MovingForce, MovingMass, Oscillator, QuarterCar or "
                 f"RigidVehicle, got {type(self.vehicle).__name__}")
-        if not np.isfinite(self.entry_x) or self.entry_x > 0:
+        if validation.real("entry_x", self.entry_x, "m") > 0:
             raise ValueError(
                 f"entry_x must be <= 0 m (vehicles start at or behind the left support, "
                 f"with the bridge at rest), got {self.entry_x}")
-        if not np.isfinite(self.lane_y):
-            raise ValueError(f"lane_y must be finite, got {self.lane_y}")
+        validation.real("lane_y", self.lane_y, "m")
