@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from .montecarlo import _chunk_tasks, _plan, _run_chunk
+from .montecarlo import _chunk_tasks, _plan, _run_chunk, _warn_tensile
 from .roughness import HondaPSD
 
 __all__ = ["ScalableResponses", "reference_responses", "fit_roughness_level"]
@@ -136,6 +136,7 @@ def reference_responses(
         outputs = [_run_chunk(task) for task in tasks]
     else:
         outputs = [f.result() for f in [executor.submit(_run_chunk, t) for t in tasks]]
+    _warn_tensile(np.concatenate([out[3] for out in outputs]), stacklevel=3)
     delta = np.concatenate([out[1] for out in outputs]) - smooth.displacement
     return ScalableResponses(t=smooth.t, smooth=smooth.displacement[0], static=smooth.static,
                              delta=delta, reference=psd, output_labels=smooth.output_labels,

@@ -31,6 +31,7 @@ import sys
 import threading
 import time
 import uuid
+import warnings
 import zipfile
 from collections.abc import Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
@@ -41,7 +42,7 @@ import numpy as np
 
 from . import __version__, validation
 from .roughness import _check_psd, sample, sample_tracks
-from .simulate import _placements, _rear_start, crossing, default_dt
+from .simulate import TensileContactWarning, _placements, _rear_start, crossing, default_dt
 from .vehicles import MULTI_DOF, Placement
 
 __all__ = ["MonteCarloResult", "run", "load", "describe", "fingerprint", "StaleCheckpointError",
@@ -385,8 +386,22 @@ def _run_chunk(task: _Task) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     else:
         profiles = sample_tracks(task.psd, track=task.track, coherence=task.coherence,
                                  **kwargs)
-    res = crossing(task.bridge, task.vehicle, profile=profiles, **task.crossing_kwargs)
+    # a tensile tyre is reported once by the caller (``run``), not from inside a worker
+    # whose stderr may or may not reach the user
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TensileContactWarning)
+        res = crossing(task.bridge, task.vehicle, profile=profiles, **task.crossing_kwargs)
     return task.start, res.displacement, res.daf(), res.lift_off
+
+
+def _warn_tensile(lift_off: np.ndarray, stacklevel: int) -> None:
+    """One warning in the caller's process if any sample's tyre went tensile (linear contact)."""
+    if np.any(lift_off > 0):
+        warnings.warn(
+            f"a tyre force went tensile in {np.mean(np.any(lift_off > 0, axis=1)):.0%} of the "
+            "samples with contact='linear' (the wheel pulls the deck down; the DAF is that of "
+            "a model that cannot exist); contact='unilateral' lets wheels lift off",
+            TensileContactWarning, stacklevel=stacklevel)
 
 
 def _widest_track(vehicle, lane_y, bridge) -> float | None:
@@ -606,6 +621,8 @@ def run(
         if bar is not None:
             bar.close()
 
+    if contact == "linear":
+        _warn_tensile(lift_off, stacklevel=3)
     return MonteCarloResult(
         t=smooth.t, mean=acc.mean.copy(), std=acc.std(), daf=daf,
         smooth=smooth.displacement[0], smooth_daf=smooth.daf()[0], static=smooth.static,
