@@ -205,7 +205,8 @@ def _run_cases(args, bridge, presets: dict, work: Path) -> dict:
             checkpoint = work / "cases" / f"{name}.checkpoint.npz"
             options = dict(n_samples=args.samples, seed=args.seed, n_modes=args.n_modes,
                            chunk_size=chunk, executor=executor, progress=not args.quiet,
-                           bridge=bridge, checkpoint=checkpoint, preset=presets[pavement])
+                           bridge=bridge, checkpoint=checkpoint, preset=presets[pavement],
+                           contact=args.contact)
             try:
                 res = study.run_case(pavement, vehicle, **options)
             except StaleCheckpointError as err:
@@ -313,6 +314,7 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
     summary = {
         "first_frequency_hz": float(bridge.frequencies(1)[0]),
         "preset": args.preset,
+        "contact": args.contact,
         "bridge": describe(bridge),
         "span_m": float(bridge.length),
         "samples": args.samples,
@@ -426,6 +428,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="samples per batched time march (default: spread over workers)")
     p.add_argument("--n-modes", type=int, default=None,
                    help="bridge modes retained (default: all, the full FE model)")
+    p.add_argument("--contact", choices=("linear", "unilateral"), default="linear",
+                   help="tyre contact: 'linear' (default, the paper's model; a tyre may pull "
+                        "the deck down) or 'unilateral' (wheels lift off and land again)")
     p.add_argument("--preset", choices=("calibrated", "literal"), default="calibrated",
                    help="the paper's unknowns (bridge damping and pavement levels): "
                         "'calibrated' (default: Rayleigh 2%% at 3.45 Hz and the fitted f2, "

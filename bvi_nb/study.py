@@ -52,6 +52,7 @@ def run_case(
     psd=None,
     checkpoint: str | os.PathLike | None = None,
     preset: str | None = None,
+    contact: str = "linear",
 ) -> montecarlo.MonteCarloResult:
     """One case of the study.
 
@@ -70,6 +71,9 @@ def run_case(
     preset : str, optional
         Preset for :func:`bvi_nb.paper.pavement` (default: calibrated); a name of
         :data:`bvi_nb.paper.PRESETS` also selects that preset's bridge damping.
+    contact : {"linear", "unilateral"}
+        Tyre contact (:func:`bvi_nb.simulate.crossing`): the paper's linear model, or wheels
+        that lift off instead of pulling the deck down.
     """
     if vehicle not in paper.VEHICLES:
         raise ValueError(f"unknown vehicle {vehicle!r}; choose one of {list(paper.VEHICLES)}")
@@ -81,7 +85,7 @@ def run_case(
         paper.pavement(pavement, preset) if psd is None else psd,
         n_samples=n_samples, seed=seed, speed=paper.SPEED, lane_y=paper.LANE_Y,
         nodes=paper.OUTPUT_NODES, dt=dt, n_modes=n_modes, chunk_size=chunk_size,
-        executor=executor, progress=progress, checkpoint=checkpoint,
+        executor=executor, progress=progress, checkpoint=checkpoint, contact=contact,
     )
 
 

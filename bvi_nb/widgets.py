@@ -27,7 +27,10 @@ Vehicles
 --------
 "Vehicle I" / "Vehicle II" are :data:`bvi_nb.paper.VEHICLE_I` / ``VEHICLE_II``; "custom
 oscillator" uses the mass [kg], damping [kg/s] and stiffness [N/m] fields; "moving mass"
-uses the mass; "moving force" a force of weight ``mass * g`` [N].
+uses the mass; "moving force" a force of weight ``mass * g`` [N]; "HS20 truck" and
+"two-axle truck" are :func:`bvi_nb.vehicles.hs20_truck` and
+:func:`bvi_nb.vehicles.two_axle_truck`. The "tyre contact" control chooses the paper's
+linear contact or wheels that lift off (``contact="unilateral"``).
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ from IPython.display import Image, display
 from matplotlib.figure import Figure
 
 from . import fitting, montecarlo, paper, plots, roughness, simulate, sweep
-from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator
+from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, hs20_truck, two_axle_truck
 
 __all__ = ["Explorer", "PAVEMENT_OPTIONS", "VEHICLE_OPTIONS", "pavement_psd"]
 
@@ -56,7 +59,7 @@ PAVEMENT_OPTIONS: tuple[tuple[str, str], ...] = (
 )
 #: Vehicle choices.
 VEHICLE_OPTIONS = ("Vehicle I", "Vehicle II", "custom oscillator", "moving force",
-                   "moving mass")
+                   "moving mass", "HS20 truck", "two-axle truck")
 
 _ERROR_STYLE = "color:#b00020;font-weight:bold"
 
@@ -169,6 +172,9 @@ class Explorer:
                                    description="damping [kg/s]", style=wide, layout=lay),
             "stiffness": W.FloatText(value=paper.VEHICLE_II.stiffness,
                                      description="stiffness [N/m]", style=wide, layout=lay),
+            "contact": W.Dropdown(options=[("linear (paper)", "linear"),
+                                           ("lift-off", "unilateral")], value="linear",
+                                  description="tyre contact", style=wide, layout=lay),
             "speed": W.FloatSlider(value=paper.SPEED, min=1.0, max=40.0, step=0.5,
                                    description="speed [m/s]", continuous_update=False,
                                    style=wide, layout=lay),
@@ -211,7 +217,7 @@ class Explorer:
         self.sweep_text = W.HTML(value="Press <b>Run speed sweep</b> for mean DAF against "
                                        "speed (samples/speed = 0: smooth surface only).")
 
-        for name in ("pavement", "vehicle", "mass", "damping", "stiffness", "speed",
+        for name in ("pavement", "vehicle", "mass", "damping", "stiffness", "contact", "speed",
                      "lane_y", "seed"):
             c[name].observe(self._on_change, names="value")
         c["run_monte_carlo"].on_click(lambda _b: self.run_monte_carlo())
@@ -222,7 +228,7 @@ class Explorer:
             W.HTML("<b>Crossing of the paper's bridge</b> "
                    f"(modal model, {self.n_modes} modes)"),
             c["pavement"], c["vehicle"], c["mass"], c["damping"], c["stiffness"],
-            c["speed"], c["lane_y"], c["seed"], self.message,
+            c["contact"], c["speed"], c["lane_y"], c["seed"], self.message,
         ], layout=W.Layout(min_width="340px"))
         crossing_tab = W.VBox([self.daf_text, self.timing_text, self.history_out,
                                self.deck_out])
@@ -254,6 +260,7 @@ class Explorer:
             "mass": float(c["mass"].value),
             "damping": float(c["damping"].value),
             "stiffness": float(c["stiffness"].value),
+            "contact": c["contact"].value,
             "speed": float(c["speed"].value),
             "lane_y": None if self.bridge.kind == "beam" else float(c["lane_y"].value),
             "n_samples": int(c["n_samples"].value),
@@ -278,6 +285,10 @@ class Explorer:
             return MovingForce(weight=s["mass"] * GRAVITY)
         if name == "moving mass":
             return MovingMass(mass=s["mass"])
+        if name == "HS20 truck":
+            return hs20_truck()
+        if name == "two-axle truck":
+            return two_axle_truck()
         raise ValueError(f"unknown vehicle {name!r}")
 
     def psd(self, state: dict | None = None):
@@ -341,13 +352,15 @@ class Explorer:
         psd = self.psd(s)
         self.bridge.check_lane(0.0 if s["lane_y"] is None else s["lane_y"])
         kwargs = dict(speed=s["speed"], lane_y=s["lane_y"], n_modes=self.n_modes,
-                      nodes=self.nodes)
+                      nodes=self.nodes, contact=s.get("contact", "linear"))
         if psd is None:
             res = simulate.crossing(self.bridge, veh, **kwargs)
             return res, res.daf()[0], res.daf()[0]
-        # as montecarlo.run: profile sample 0 of the seed over the span, dt for the PSD cut-off
-        rough = roughness.sample(psd, length=self.bridge.length, dx=self.dx, n_samples=1,
-                                 seed=s["seed"])
+        # as montecarlo.run: profile sample 0 of the seed over the path, dt for the PSD cut-off
+        # the road under the rearmost wheel from its start (multi-axle vehicles start behind)
+        rear = simulate._rear_start(simulate._placements(veh, s["lane_y"], self.bridge), 0.0)
+        rough = roughness.sample(psd, length=self.bridge.length - rear, dx=self.dx,
+                                 n_samples=1, seed=s["seed"])
         both = roughness.Profiles(
             rough.x, np.vstack([np.zeros_like(rough.elevation), rough.elevation]),
             np.vstack([np.zeros_like(rough.slope), rough.slope]), f_max=rough.f_max)
@@ -421,6 +434,7 @@ class Explorer:
         n = s["n_samples"]
         return dict(n_samples=n, seed=s["seed"], speed=s["speed"], lane_y=s["lane_y"],
                     nodes=self.nodes, n_modes=self.n_modes, dx=self.dx,
+                    contact=s.get("contact", "linear"),
                     # about 10 progress steps; results do not depend on the chunk size
                     chunk_size=max(25, -(-n // 10)))
 

@@ -87,3 +87,12 @@ def test_cli_help_documents_every_option(capsys):
     for option in ("--samples", "--seed", "--out", "--executor", "--workers", "--chunk-size",
                    "--n-modes", "--normal", "--damaged", "--overwrite", "--quiet"):
         assert option in text
+
+
+def test_lift_off_through_the_study_and_the_cli_parser():
+    res = study.run_case("damaged", "I", n_samples=2, seed=1, n_modes=10, progress=False,
+                         contact="unilateral")
+    assert res.inputs["contact"] == "unilateral"
+    assert np.all(res.lift_off > 0)  # Vehicle I leaves damaged pavement in every sample
+    args = cli.build_parser().parse_args(["paper", "--contact", "unilateral"])
+    assert args.contact == "unilateral"

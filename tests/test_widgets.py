@@ -134,3 +134,26 @@ def test_speed_sweep_button(idle):
     assert res.mean_daf.shape == (3, 3) and res.n_samples == 0
     assert "sweep" in explorer.figures
     assert "critical speed" in explorer.sweep_text.value
+
+
+def test_trucks_and_lift_off_in_the_explorer(idle):
+    import warnings
+
+    from bvi_nb.simulate import TensileContactWarning
+    from bvi_nb.vehicles import hs20_truck
+
+    assert idle.set(vehicle="HS20 truck", pavement="paper:normal")
+    res = idle.last_crossing
+    assert res.tyre_force.shape[2] == len(hs20_truck().wheels)
+    # on a smooth deck at rest the tyres carry the AASHTO axle loads (35.6/142.3/142.3 kN)
+    assert res.static_wheel_load.sum() == pytest.approx(hs20_truck().weight, rel=1e-9)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TensileContactWarning)
+        assert idle.set(vehicle="Vehicle I", pavement="paper:damaged", contact="linear")
+    linear = idle.last_crossing
+    assert idle.set(contact="unilateral")
+    lifted = idle.last_crossing
+    assert lifted.contact == "unilateral" and lifted.lift_off[1, 0] > 0
+    assert np.all(lifted.tyre_force >= 0)  # a wheel never pulls
+    assert linear.tyre_force.min() < 0  # the paper's linear contact does
+    assert idle.monte_carlo_kwargs()["contact"] == "unilateral"
