@@ -338,14 +338,28 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
     return rows
 
 
-def _calibrate(args: argparse.Namespace) -> int:
-    """``bvi-nb calibrate``: rerun the joint fit behind ``paper.PRESETS`` to a JSON record."""
-    from . import paper
-
+def _record_path(args: argparse.Namespace) -> Path:
+    """The ``--out`` JSON file of a record command, refused if it exists without --overwrite."""
     _check_counts(args)
     out = Path(args.out)
     if out.exists() and not args.overwrite:
         raise _InputError(f"{out} exists; pass --overwrite to replace it")
+    return out
+
+
+def _write_record(out: Path, record: dict) -> None:
+    """Write ``record`` as JSON to ``out`` atomically (a unique temporary file, renamed)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(_json_safe(record), indent=1, allow_nan=False) + "\n")
+    os.replace(tmp, out)
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    """``bvi-nb calibrate``: rerun the joint fit behind ``paper.PRESETS`` to a JSON record."""
+    from . import paper
+
+    out = _record_path(args)
     started = time.perf_counter()
     with _executor(args.executor, args.workers or os.cpu_count() or 1) as executor:
         result = paper.calibrate(n_samples=args.samples, seed=args.seed, n_modes=args.n_modes,
@@ -355,10 +369,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     record["seconds_elapsed"] = round(time.perf_counter() - started, 1)
     record["command"] = (f"bvi-nb calibrate --samples {args.samples} --seed {args.seed}"
                          + ("" if args.n_modes is None else f" --n-modes {args.n_modes}"))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(record, indent=1) + "\n")
-    os.replace(tmp, out)
+    _write_record(out, record)
     if not args.quiet:
         print(f"f2 = {result.f2_hz:.4g} Hz, a = {result.a}; wrote {out} in "
               f"{record['seconds_elapsed']} s")
@@ -369,10 +380,7 @@ def _sensitivity(args: argparse.Namespace) -> int:
     """``bvi-nb sensitivity``: the documented one-change variants of the paper preset."""
     from . import study
 
-    _check_counts(args)
-    out = Path(args.out)
-    if out.exists() and not args.overwrite:
-        raise _InputError(f"{out} exists; pass --overwrite to replace it")
+    out = _record_path(args)
     started = time.perf_counter()
     variants = study.sensitivity_variants(args.preset)
     with _executor(args.executor, args.workers or os.cpu_count() or 1) as executor:
@@ -383,10 +391,7 @@ def _sensitivity(args: argparse.Namespace) -> int:
               "command": f"bvi-nb sensitivity --samples {args.samples} --seed {args.seed} "
                          f"--preset {args.preset}",
               "rows": study.sensitivity_record(rows)}
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(record, indent=1) + "\n")
-    os.replace(tmp, out)
+    _write_record(out, record)
     if not args.quiet:
         print(study.format_sensitivity(rows))
     return 0
@@ -398,6 +403,19 @@ def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _record_options(parser: argparse.ArgumentParser, default_out: str) -> None:
+    """Options shared by the commands that write one JSON record (calibrate, sensitivity)."""
+    parser.add_argument("--samples", type=int, default=1000,
+                        help="samples per run (default 1000)")
+    parser.add_argument("--seed", type=int, default=None, help="root seed (default paper.SEED)")
+    parser.add_argument("--executor", choices=("processes", "none"), default="processes",
+                        help="a local process pool (default) or this process")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="worker processes (default: CPUs)")
+    parser.add_argument("--out", default=default_out, help="output JSON file")
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing --out")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -454,14 +472,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Joint least-squares fit of the second Rayleigh frequency f2 and the two "
                     "pavements' roughness coefficients to the paper's Table 1 "
                     "(bvi_nb.paper.calibrate); writes the profile over f2 as JSON.")
-    c.add_argument("--samples", type=int, default=1000, help="samples per run (default 1000)")
-    c.add_argument("--seed", type=int, default=None, help="root seed (default paper.SEED)")
+    _record_options(c, "calibration.json")
     c.add_argument("--n-modes", type=int, default=None, help="modes (default: full FE model)")
-    c.add_argument("--executor", choices=("processes", "none"), default="processes",
-                   help="a local process pool (default) or this process")
-    c.add_argument("--workers", type=int, default=None, help="worker processes (default: CPUs)")
-    c.add_argument("--out", default="calibration.json", help="output JSON file")
-    c.add_argument("--overwrite", action="store_true", help="replace an existing --out")
     c.add_argument("--quiet", action="store_true", help="no summary line")
 
     v = sub.add_parser(
@@ -469,13 +481,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Approach, diaphragm, lane, cut-offs, torsional mass, mesh and convergence "
                     "variants of the calibrated preset (bvi_nb.study.sensitivity_variants); "
                     "writes the rows as JSON and prints the table.")
-    v.add_argument("--samples", type=int, default=1000, help="samples per run (default 1000)")
-    v.add_argument("--seed", type=int, default=None, help="root seed (default paper.SEED)")
+    _record_options(v, "sensitivity.json")
     v.add_argument("--preset", choices=("calibrated", "literal"), default="calibrated")
-    v.add_argument("--executor", choices=("processes", "none"), default="processes")
-    v.add_argument("--workers", type=int, default=None, help="worker processes (default: CPUs)")
-    v.add_argument("--out", default="sensitivity.json", help="output JSON file")
-    v.add_argument("--overwrite", action="store_true", help="replace an existing --out")
     v.add_argument("--quiet", action="store_true", help="do not print the table")
     return parser
 

@@ -7,7 +7,6 @@ exactly the result of one uninterrupted run (byte-identical files; only the run 
 summary.json differs). A killed parent's pool workers exit.
 """
 
-import json
 import os
 import random
 import shutil
@@ -18,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from _snapshots import snapshot
 
 from bvi_nb import cli
 
@@ -28,17 +28,6 @@ ROOT = Path(__file__).resolve().parents[1]
 TINY = ["--samples", "3", "--chunk-size", "1", "--n-modes", "6", "--quiet"]
 
 
-def snapshot(folder: Path) -> dict:
-    files = {}
-    for path in sorted(folder.rglob("*")):
-        if path.is_file():
-            data = path.read_bytes()
-            if path.name == "summary.json":
-                summary = json.loads(data)
-                summary.pop("seconds_elapsed")
-                data = json.dumps(summary, sort_keys=True).encode()
-            files[str(path.relative_to(folder))] = data
-    return files
 
 
 def start(argv: list[str]) -> subprocess.Popen:

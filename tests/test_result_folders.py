@@ -5,6 +5,7 @@ missing work and ``--overwrite`` that never leaves a mixed folder."""
 import json
 
 import pytest
+from _snapshots import snapshot
 
 from bvi_nb import cli, montecarlo, paper, study
 
@@ -13,18 +14,6 @@ TINY = ["--samples", "3", "--chunk-size", "1", "--n-modes", "6", "--executor", "
 CHUNKS_PER_RUN = 4 * 3  # four cases of three one-sample chunks
 
 
-def snapshot(folder):
-    """Every file's bytes, with summary.json's run time taken out."""
-    files = {}
-    for path in sorted(folder.rglob("*")):
-        if path.is_file():
-            data = path.read_bytes()
-            if path.name == "summary.json":
-                summary = json.loads(data)
-                summary.pop("seconds_elapsed")
-                data = json.dumps(summary, sort_keys=True).encode()
-            files[str(path.relative_to(folder))] = data
-    return files
 
 
 def interrupt_at(monkeypatch, call):

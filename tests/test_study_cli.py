@@ -96,3 +96,14 @@ def test_lift_off_through_the_study_and_the_cli_parser():
     assert np.all(res.lift_off > 0)  # Vehicle I leaves damaged pavement in every sample
     args = cli.build_parser().parse_args(["paper", "--contact", "unilateral"])
     assert args.contact == "unilateral"
+
+
+@pytest.mark.parametrize("command", ["calibrate", "sensitivity"])
+def test_record_commands_refuse_bad_input_before_work(tmp_path, capsys, command):
+    existing = tmp_path / "record.json"
+    existing.write_text("{}")
+    assert cli.main([command, "--out", str(existing)]) == 2
+    assert "exists; pass --overwrite" in capsys.readouterr().err
+    assert cli.main([command, "--samples", "1", "--out", str(tmp_path / "new.json")]) == 2
+    assert "--samples" in capsys.readouterr().err
+    assert not (tmp_path / "new.json").exists()
