@@ -70,7 +70,12 @@ def test_beam_frequencies_match_euler_bernoulli():
     bridge = bridges.beam(L, EI, M, 20)
     j = np.arange(1, 5)
     exact = (j**2 * np.pi**2 / L**2) * np.sqrt(EI / M) / (2.0 * np.pi)
-    assert np.allclose(bridge.frequencies(4), exact, rtol=5e-3)
+    error = bridge.frequencies(4) / exact - 1
+    # Hermite cubics with consistent mass converge from above as h^4: observed 4.2e-7,
+    # 6.7e-6, 3.4e-5, 1.07e-4 for modes 1-4 (20 elements); tolerance ~3x per mode, so a
+    # wrong mass matrix (e.g. a lumped one, error ~1e-3 in mode 1) fails
+    assert np.all(error > 0)
+    assert np.all(error < 3 * np.array([4.2e-7, 6.7e-6, 3.4e-5, 1.07e-4]))
     assert np.all(np.diff(bridge.frequencies()) > 0)
 
 
@@ -154,7 +159,8 @@ def test_nodes_dofs_and_shape_rows():
 )
 def test_bad_beam_input(kwargs):
     args = dict(length=L, EI=EI, mass_per_length=M, n_elements=4) | kwargs
-    with pytest.raises(ValueError):
+    (name,) = kwargs
+    with pytest.raises(ValueError, match=f"^{name} must"):
         bridges.beam(**args)
 
 
@@ -164,8 +170,8 @@ def test_points_outside_beam():
         bridge.shape_rows([L + 0.01])
     with pytest.raises(ValueError, match="outside"):
         bridge.contact_matrix([-0.5])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="derivative must be 0, 1 or 2"):
         bridge.contact_matrix([1.0], derivative=3)
     assert bridge.shape_rows([L * (1 + 1e-13)])[0].shape == (1, 4)  # round-off accepted
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="length must be a positive"):
         beam.stiffness(-1.0, EI)

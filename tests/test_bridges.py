@@ -15,7 +15,15 @@ def paper_bridge():
     return paper.bridge()
 
 
+# Regression tests on stored numbers: the two tests below compare the code with numbers it
+# produced itself (the span calibrated to f1 = 3.45 Hz, stored as paper.SPAN). They catch a
+# change of the model, not a wrong model; the independent checks of the same bridge (f1 and
+# f2 against a composite-beam formula and a hand torsion estimate) are in
+# tests/test_ref_members.py::test_paper_bridge_frequencies_match_hand_estimates.
+
+
 def test_paper_first_frequency_and_damping(paper_bridge):
+    """Regression (stored number): f1 at the stored span is the calibration target."""
     f = paper_bridge.frequencies(10)
     assert f[0] == pytest.approx(paper.FIRST_FREQUENCY_HZ, rel=5e-3)
     assert np.all(np.diff(f) >= 0)
@@ -27,6 +35,7 @@ def test_paper_first_frequency_and_damping(paper_bridge):
 
 
 def test_calibration_reproduces_stored_span():
+    """Regression (stored number): re-running the calibration gives the stored span."""
     assert paper.calibrate_span() == pytest.approx(paper.SPAN, abs=5e-4)
 
 
@@ -84,7 +93,8 @@ def test_one_way_slab_matches_beam_formula():
     ei = E * t**3 / 12 * width
     m = RHO * t * width
     exact = (np.pi / length) ** 2 * np.sqrt(ei / m) / (2 * np.pi)
-    assert deck.frequencies(1)[0] == pytest.approx(exact, rel=5e-3)
+    # observed 1.1e-5 (12 x 4 ACM elements); tolerance ~3x
+    assert deck.frequencies(1)[0] == pytest.approx(exact, rel=3.5e-5)
 
 
 def test_girders_on_every_line_add_bending_stiffness_and_mass():
@@ -97,7 +107,8 @@ def test_girders_on_every_line_add_bending_stiffness_and_mass():
     ei = E * (t**3 / 12 * width + (n_y + 1) * section.inertia)
     m = RHO * (t * width + (n_y + 1) * section.area)
     exact = (np.pi / length) ** 2 * np.sqrt(ei / m) / (2 * np.pi)
-    assert deck.frequencies(1)[0] == pytest.approx(exact, rel=1e-2)
+    # observed 9.8e-4 (the girders' consistent mass on a coarse mesh); tolerance ~3x
+    assert deck.frequencies(1)[0] == pytest.approx(exact, rel=3e-3)
 
 
 def test_sparse_eigen_path_agrees_with_dense(monkeypatch):
@@ -125,37 +136,37 @@ def _deck(**kwargs):
 
 
 @pytest.mark.parametrize(
-    "kwargs",
+    "kwargs, match",
     [
-        dict(length=0.0),
-        dict(width=-1.0),
-        dict(slab_thickness=0.0),
-        dict(youngs_modulus=0.0),
-        dict(density=-2.0),
-        dict(poisson_ratio=0.5),
-        dict(poisson_ratio=-1.2),
-        dict(n_x=0),
-        dict(girder_lines=(0,)),
-        dict(girder_lines=(5,)),
-        dict(girder_lines=(2, 2)),
-        dict(cross_beam_lines=(6,)),
-        dict(girder_section=None),
-        dict(cross_beam_section=None),
-        dict(damping_ratios=(-0.1, 0.02)),
-        dict(damping_modes=(1, 1)),
+        (dict(length=0.0), "^length must"),
+        (dict(width=-1.0), "^width must"),
+        (dict(slab_thickness=0.0), "^slab_thickness must"),
+        (dict(youngs_modulus=0.0), "^youngs_modulus must"),
+        (dict(density=-2.0), "^density must"),
+        (dict(poisson_ratio=0.5), "^poisson_ratio must"),
+        (dict(poisson_ratio=-1.2), "^poisson_ratio must"),
+        (dict(n_x=0), "^n_x must"),
+        (dict(girder_lines=(0,)), "girder_lines: mesh line 0 does not exist"),
+        (dict(girder_lines=(5,)), "girder_lines: mesh line 5 does not exist"),
+        (dict(girder_lines=(2, 2)), "girder_lines: repeated"),
+        (dict(cross_beam_lines=(6,)), "cross_beam_lines: mesh line 6"),
+        (dict(girder_section=None), "girder_section is required"),
+        (dict(cross_beam_section=None), "cross_beam_section .* is required"),
+        (dict(damping_ratios=(-0.1, 0.02)), r"damping ratio must lie in \[0, 1\)"),
+        (dict(damping_modes=(1, 1)), "damping_modes must be two different"),
     ],
 )
-def test_bad_slab_girder_input(kwargs):
-    with pytest.raises(ValueError):
+def test_bad_slab_girder_input(kwargs, match):
+    with pytest.raises(ValueError, match=match):
         _deck(**kwargs)
 
 
 def test_bad_sections_and_points():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="^area must"):
         bridges.BeamSection(area=0.0, inertia=1.0)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="^inertia must"):
         bridges.BeamSection(area=1.0, inertia=-1.0)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="centroid_height must be below"):
         bridges.GirderProfile(0.3, 0.05, 0.01, depth=1.0, centroid_height=1.2)
     deck = _deck()
     with pytest.raises(ValueError, match="outside"):
@@ -164,9 +175,9 @@ def test_bad_sections_and_points():
         deck.contact_matrix([20.5], [1.0])
     with pytest.raises(ValueError, match="off the deck"):
         deck.check_lane(-0.2)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="node number must be"):
         deck.node_xy(0)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="n must be a positive integer"):
         deck.frequencies(0)
 
 

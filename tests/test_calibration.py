@@ -28,8 +28,11 @@ def test_rescaled_daf_equals_a_direct_run(beam, responses):
         direct = montecarlo.run(beam, VEHICLE, HondaPSD(a=a), progress=False, **OPTIONS)
         np.testing.assert_allclose(responses.daf(a), direct.daf, rtol=1e-10)
         rescaled = responses.result(a)
-        np.testing.assert_allclose(rescaled.mean, direct.mean, rtol=1e-9, atol=1e-15)
-        np.testing.assert_allclose(rescaled.std, direct.std, rtol=1e-7, atol=1e-15)
+        # rounding only (observed <= 6.9e-13 and 9.3e-13 of the peak): floors scaled to it
+        np.testing.assert_allclose(rescaled.mean, direct.mean, rtol=0,
+                                   atol=1e-11 * np.abs(direct.mean).max())
+        np.testing.assert_allclose(rescaled.std, direct.std, rtol=0,
+                                   atol=1e-11 * direct.std.max())
     # a = 0 is the smooth surface
     np.testing.assert_allclose(responses.daf(0.0), np.broadcast_to(
         direct.smooth_daf, responses.daf(0.0).shape), rtol=1e-12)
@@ -41,7 +44,7 @@ def test_fit_recovers_a_known_level(responses):
     a, residuals = calibration.fit_roughness_level([responses], targets)
     assert a == pytest.approx(true_a, rel=1e-4)
     assert np.abs(residuals).max() < 1e-4
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="targets must be > 1"):
         calibration.fit_roughness_level([responses], [[0.9, 1.2]])
 
 
@@ -52,7 +55,7 @@ def test_paper_pavement_presets():
     assert paper.pavement("normal", "honda") == honda("ordinary")
     assert paper.pavement("normal", "B").gd0 == pytest.approx(64e-6)
     assert paper.pavement("damaged", "good") == honda("good")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="unknown pavement condition 'excellent'"):
         paper.pavement("normal", "excellent")
     # the calibrated levels keep the paper's ordering and fall in ISO classes C and D
     assert paper.pavement("normal").iso_class() == "C"

@@ -386,7 +386,7 @@ def test_rejects_bad_options_and_params():
     x = np.linspace(1.0, 1.5, 30)
     with pytest.raises(ValueError, match="n_starts"):
         fit_double_lognormal(x, n_starts=0)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="need tol > 0"):
         fit_double_lognormal(x, tol=-1.0)
     with pytest.raises(ValueError, match="sum to 1"):
         DoubleLogNormal([0.5, 0.6], [0, 0], [1, 1])
@@ -397,15 +397,17 @@ def test_rejects_bad_options_and_params():
 # ----------------------------------------------------------------- degenerate data
 
 
-@pytest.mark.parametrize(
-    "x",
-    [
-        np.r_[np.full(200, 1.1), np.linspace(1.0, 1.5, 10)],
-        np.r_[np.full(10, 1.1), np.full(10, 1.3)],
-        np.r_[np.full(50, 1.05), np.full(3, 1.2), 1.21, 1.4],
-    ],
-    ids=["spike+spread", "two-values", "spike+few"],
-)
+DEGENERATE = [
+    np.r_[np.full(200, 1.1), np.linspace(1.0, 1.5, 10)],
+    np.r_[np.full(10, 1.1), np.full(10, 1.3)],
+    np.r_[np.full(50, 1.05), np.full(3, 1.2), 1.21, 1.4],
+]
+DEGENERATE_IDS = ["spike+spread", "two-values", "spike+few"]
+#: where the collapsed components must sit: (DAF value of the spike, its share of the data)
+SPIKES = [[(1.1, 200 / 210)], [(1.1, 0.5), (1.3, 0.5)], [(1.05, 50 / 55)]]
+
+
+@pytest.mark.parametrize("x", DEGENERATE, ids=DEGENERATE_IDS)
 def test_degenerate_data_is_finite(x):
     fit = fit_double_lognormal(x)
     floor = 1e-3 * np.log(x).std()
@@ -419,6 +421,33 @@ def test_degenerate_data_is_finite(x):
     assert fit.loglik >= fit_lognormal(x).loglik
     table = compare_fits(x)
     assert np.isfinite(table["double log-normal"]["aic"])
+
+
+@pytest.mark.parametrize("x, spikes", list(zip(DEGENERATE, SPIKES, strict=True)),
+                         ids=DEGENERATE_IDS)
+def test_degenerate_component_sits_on_the_spike_at_the_sigma_floor(x, spikes):
+    """A component that collapses onto repeated values sits exactly on them, with sigma on
+    the relative floor ``1e-3 std(ln x)`` and the weight of the repeated values."""
+    fit = fit_double_lognormal(x)
+    floor = 1e-3 * np.log(x).std()
+    for value, share in spikes:
+        k = int(np.argmin(np.abs(fit.mu - np.log(value))))
+        assert fit.mu[k] == pytest.approx(np.log(value), abs=1e-12)
+        assert fit.sigma[k] == pytest.approx(floor, rel=1e-12)
+        # observed |w - share| <= 1.1e-5 (the tail of the other component at the spike)
+        assert fit.weight[k] == pytest.approx(share, abs=5e-5)
+    if len(spikes) == 1:  # the other component is not collapsed
+        assert fit.sigma.max() > 100 * floor
+
+
+@pytest.mark.parametrize("x", [DEGENERATE[0], DEGENERATE[2]], ids=["spike+spread", "spike+few"])
+def test_weight_clamp_holds(x):
+    """The spike holds > 90 % of the data; with ``weight_eps=0.2`` its weight stops at 0.8."""
+    fit = fit_double_lognormal(x, weight_eps=0.2)
+    assert fit.weight.max() == pytest.approx(0.8, abs=1e-12)
+    assert fit.weight.min() == pytest.approx(0.2, abs=1e-12)
+    assert np.all(fit.weight >= 0.2 - 1e-12) and np.all(fit.weight <= 0.8 + 1e-12)
+    assert fit.loglik <= fit_double_lognormal(x).loglik + 1e-9  # a constrained optimum
 
 
 # ----------------------------------------------------------------- determinism, invariance
@@ -449,5 +478,5 @@ def test_order_and_scale_invariance(bimodal, bimodal_fit):
 def test_result_is_frozen(bimodal_fit):
     with pytest.raises(dataclasses.FrozenInstanceError):
         bimodal_fit.loglik = 0.0
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):
         bimodal_fit.mu[0] = 1.0

@@ -52,10 +52,12 @@ def test_statistics_match_a_direct_batched_crossing(beam, reference):
     direct = crossing(beam, VEHICLE, speed=15.0, points=[(L / 2, 0.0), (0.2 * L, 0.0)],
                       n_modes=6, profile=profiles, dt=reference.inputs["dt"])
     np.testing.assert_array_equal(direct.daf(), reference.daf)
-    np.testing.assert_allclose(reference.mean, direct.displacement.mean(axis=0), rtol=1e-12,
-                               atol=1e-18)
-    np.testing.assert_allclose(reference.std, direct.displacement.std(axis=0, ddof=1),
-                               rtol=1e-9, atol=1e-18)
+    # rounding only (observed 3e-16 and 2e-16 of the peak): absolute floors scaled to the
+    # peak, since a relative bound trips near the zero crossings of the mean history
+    mean = direct.displacement.mean(axis=0)
+    std = direct.displacement.std(axis=0, ddof=1)
+    np.testing.assert_allclose(reference.mean, mean, rtol=0, atol=1e-13 * np.abs(mean).max())
+    np.testing.assert_allclose(reference.std, std, rtol=0, atol=1e-13 * std.max())
     smooth = crossing(beam, VEHICLE, speed=15.0, points=[(L / 2, 0.0), (0.2 * L, 0.0)],
                       n_modes=6, dt=reference.inputs["dt"])
     np.testing.assert_array_equal(reference.smooth, smooth.displacement[0])
@@ -108,5 +110,6 @@ def test_interrupted_run_resumes_to_the_same_numbers(beam, reference, tmp_path, 
 @pytest.mark.parametrize("kwargs", [dict(n_samples=0), dict(seed=-1), dict(chunk_size=0),
                                     dict(speed=0.0)])
 def test_bad_input(beam, kwargs):
-    with pytest.raises(ValueError):
+    (name,) = kwargs
+    with pytest.raises(ValueError, match=f"^{name} must"):
         small_run(beam, **kwargs)

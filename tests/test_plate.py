@@ -70,7 +70,8 @@ def test_plate_frequencies_converge_to_navier():
         f = bridges.plate(a, b, n, n, T, E, NU, RHO).frequencies(2)
         errors.append((f[0] / navier_hz(1, 1, a, b) - 1, f[1] / navier_hz(2, 1, a, b) - 1))
     errors = np.abs(np.array(errors))
-    assert errors[-1, 0] < 0.01 and errors[-1, 1] < 0.01
+    # observed at 16 x 16: 2.2e-3 (mode 1,1) and 3.9e-3 (mode 2,1); tolerance ~3x
+    assert errors[-1, 0] < 6.6e-3 and errors[-1, 1] < 1.2e-2
     order = np.log2(errors[-2] / errors[-1])
     assert np.all(order > 1.5), order
     assert np.all(np.diff(errors, axis=0) < 0)
@@ -82,7 +83,8 @@ def test_point_load_centre_deflection_navier():
     row = plate.contact_matrix([a / 2], [a / 2])
     u = spla.spsolve(plate.stiffness.tocsc(), -load * row.toarray().ravel())
     w_centre = (row @ u)[0]
-    assert w_centre == pytest.approx(-0.011601 * load * a**2 / D, rel=0.02)
+    # Timoshenko's coefficient 0.011601; observed 4.0e-3 at 20 x 20; tolerance ~3x
+    assert w_centre == pytest.approx(-0.011601 * load * a**2 / D, rel=1.2e-2)
     k_centre = plate.node_at(a / 2, a / 2)
     assert u[plate.w_dof(k_centre)] == pytest.approx(w_centre)
 
@@ -157,17 +159,17 @@ def test_bad_plate_input():
         ("density", 0.0), ("poisson_ratio", 0.5), ("poisson_ratio", -1.0), ("n_x", 0),
         ("supports", "clamped"),
     ]:  # fmt: skip
-        with pytest.raises(ValueError):
+        with pytest.raises(ValueError, match=f"^{key} must"):
             bridges.plate(**(good | {key: value}))
     plate = bridges.plate(**good)
     with pytest.raises(ValueError, match="outside"):
         plate.shape_rows([0.5], [1.2])
     with pytest.raises(ValueError, match="outside"):
         plate.shape_rows([-0.1], [0.5])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="y positions are required"):
         plate.shape_rows([0.5], None)
     with pytest.raises(ValueError, match="off the deck"):
         plate.check_lane(1.5)
     plate.check_lane(0.5)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"rigidity must be a symmetric \(3, 3\)"):
         acm.acm_stiffness(1.0, 1.0, np.eye(2))

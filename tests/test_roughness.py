@@ -47,23 +47,26 @@ def test_honda_presets_map_onto_iso_classes():
 
 
 @pytest.mark.parametrize(
-    "call",
+    "call, match",
     [
-        lambda: rg.HondaPSD(a=-1e-6),
-        lambda: rg.HondaPSD(a=1e-6, f_min=3.0, f_max=1.0),
-        lambda: rg.HondaPSD(a=1e-6, f_min=0.0),
-        lambda: rg.ISO8608PSD(gd0=0.0),
-        lambda: rg.honda("excellent"),
-        lambda: rg.iso8608("Z"),
-        lambda: rg.sample(rg.honda("good"), length=-1, dx=0.05, n_samples=2, seed=0),
-        lambda: rg.sample(rg.honda("good"), length=10, dx=0.0, n_samples=2, seed=0),
-        lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=0, seed=0),
-        lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=2, seed=0,
-                          method="fast"),
+        (lambda: rg.HondaPSD(a=-1e-6), "roughness coefficient a must be > 0"),
+        (lambda: rg.HondaPSD(a=1e-6, f_min=3.0, f_max=1.0), "need f_min < f_max"),
+        (lambda: rg.HondaPSD(a=1e-6, f_min=0.0), "f_min must be > 0"),
+        (lambda: rg.ISO8608PSD(gd0=0.0), r"Gd\(n0\) must be > 0"),
+        (lambda: rg.honda("excellent"), "unknown pavement condition"),
+        (lambda: rg.iso8608("Z"), "unknown ISO 8608 class"),
+        (lambda: rg.sample(rg.honda("good"), length=-1, dx=0.05, n_samples=2, seed=0),
+         "length must be > 0"),
+        (lambda: rg.sample(rg.honda("good"), length=10, dx=0.0, n_samples=2, seed=0),
+         "dx must be > 0"),
+        (lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=0, seed=0),
+         "n_samples must be a positive integer"),
+        (lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=2, seed=0,
+                           method="fast"), "method must be 'fft' or 'sum'"),
     ],
 )
-def test_bad_input_raises_value_error(call):
-    with pytest.raises(ValueError):
+def test_bad_input_raises_value_error(call, match):
+    with pytest.raises(ValueError, match=match):
         call()
 
 
@@ -165,5 +168,5 @@ def test_user_built_profile_one_sample():
     e, s = ramp.at([2.5, 7.25])
     np.testing.assert_allclose(e, [[0.025, 0.0725]])
     np.testing.assert_allclose(s, [[0.01, 0.01]])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"elevation must have shape \(n_samples, 11\)"):
         rg.Profiles(x, np.zeros((2, 10)), np.zeros((2, 10)))

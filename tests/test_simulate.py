@@ -42,8 +42,10 @@ def test_moving_force_matches_fryba(beam, alpha):
     exact = -fryba_midspan(res.t, speed, weight)
     history_err = np.abs(res.displacement[0, :, 0] - exact).max() / np.abs(exact).max()
     peak_err = np.abs(res.displacement[0, :, 0]).max() / np.abs(exact).max() - 1
-    assert history_err < 5e-3
-    assert abs(peak_err) < 5e-3
+    # observed over the five speeds: history 2.5e-4 .. 3.7e-4, peak 2.5e-5 .. 2.6e-4 of the
+    # peak (40 elements, Newmark at T1/400); tolerance ~3x the largest
+    assert history_err < 1.1e-3
+    assert abs(peak_err) < 8e-4
 
 
 def test_static_curve_is_the_influence_line(beam):
@@ -51,7 +53,10 @@ def test_static_curve_is_the_influence_line(beam):
     res = crossing(beam, MovingForce(weight), speed=5.0, points=[(L / 2, 0.0)])
     a = np.minimum(res.vehicle_position[:, 0], L - res.vehicle_position[:, 0])
     exact = -weight * a * (3 * L**2 - 4 * a**2) / (48 * EI)  # load at distance a from a support
-    np.testing.assert_allclose(res.static[:, 0], exact, rtol=1e-6, atol=1e-12)
+    # Hermite elements are nodally exact for point loads: observed 5e-12 of the peak
+    # (rounding); absolute floor scaled to the peak
+    np.testing.assert_allclose(res.static[:, 0], exact, rtol=0,
+                               atol=1e-10 * np.abs(exact).max())
     assert res.static[:, 0].min() == pytest.approx(-weight * L**3 / (48 * EI), rel=1e-6)
 
 
@@ -91,10 +96,12 @@ def test_oscillator_matches_independent_modal_integration(beam):
     j = np.arange(1, n_modes + 1)
     norm = np.sqrt(2 / (MU * L))
     midspan = (norm * np.sin(j * np.pi / 2)) @ y[:n_modes]
+    # observed 4.1e-5 (deck) and 1.1e-6 (vehicle) of the peak: FE vs analytic modes and
+    # Newmark at dt = 2e-4 s; tolerance ~3x
     err = np.abs(res.displacement[0, :, 0] - midspan).max() / np.abs(midspan).max()
-    assert err < 1e-2
+    assert err < 1.2e-4
     veh_err = np.abs(res.vehicle_displacement[0, :, 0] - y[-2]).max() / np.abs(y[-2]).max()
-    assert veh_err < 1e-2
+    assert veh_err < 3.5e-6
 
 
 def test_stiff_oscillator_tends_to_moving_mass(beam):
@@ -108,13 +115,15 @@ def test_stiff_oscillator_tends_to_moving_mass(beam):
         res = crossing(beam, osc, speed=speed, points=[(L / 2, 0.0)], n_modes=8, dt=2e-4)
         errors.append(np.abs(res.displacement - ref.displacement).max()
                       / np.abs(ref.displacement).max())
-    assert errors[-1] < 1e-2
+    # observed 2.6e-2, 3.0e-3, 6.7e-4 for k = 1e8, 1e9, 1e10 N/m; tolerance ~3x
+    assert errors[-1] < 2e-3
     assert errors[0] > errors[1] > errors[2]  # converges as the spring stiffens
     # a moving mass deflects more than a moving force of the same weight near resonance-free
     # speeds only through inertia: it must differ from the force solution
     force = crossing(beam, MovingForce(mass * GRAVITY), speed=speed, points=[(L / 2, 0.0)],
                      n_modes=8, dt=2e-4)
-    assert np.abs(force.displacement - ref.displacement).max() > 1e-3 * np.abs(
+    # observed 0.126 of the peak
+    assert np.abs(force.displacement - ref.displacement).max() > 0.04 * np.abs(
         ref.displacement).max()
 
 
@@ -126,7 +135,7 @@ def test_soft_light_oscillator_approaches_moving_force(beam):
     force = crossing(beam, MovingForce(mass * GRAVITY), speed=10.0, points=[(L / 2, 0.0)],
                      n_modes=6, dt=res.dt)
     err = np.abs(res.displacement - force.displacement).max() / np.abs(force.displacement).max()
-    assert err < 1e-2
+    assert err < 5e-5  # observed 1.7e-5
 
 
 def _direct_physical_newmark(bridge, vehicle, speed, dt, nt, lane_y=0.0):
@@ -188,8 +197,10 @@ def test_full_model_equals_direct_physical_integration():
     direct = _direct_physical_newmark(bridge, vehicle, 12.0, res.dt, res.t.size)
     midspan = direct[:, bridge.w_dof(7)]
     scale = np.abs(midspan).max()
-    assert np.abs(res.displacement[0, :, 0] - midspan).max() < 1e-8 * scale
-    assert np.abs(res.vehicle_displacement[0, :, 0] - direct[:, -1]).max() < 1e-8 * np.abs(
+    # the same discrete system: observed 3.8e-12 (deck) and 5.1e-12 (vehicle) of the peak,
+    # rounding only; an absolute floor scaled to the peak
+    assert np.abs(res.displacement[0, :, 0] - midspan).max() < 1e-10 * scale
+    assert np.abs(res.vehicle_displacement[0, :, 0] - direct[:, -1]).max() < 1e-10 * np.abs(
         direct[:, -1]).max()
 
 
@@ -237,7 +248,9 @@ def test_response_is_linear_in_roughness(beam, rough_profiles):
     two = crossing(beam, vehicle, speed=10.0, profile=doubled, n_modes=8, dt=1e-3)
     d1 = one.displacement - smooth.displacement
     d2 = two.displacement - smooth.displacement
-    np.testing.assert_allclose(d2, 2 * d1, rtol=1e-9, atol=1e-12 * np.abs(d2).max())
+    # rounding only (observed 1.8e-12 of the peak): an absolute floor scaled to the peak, as
+    # a relative bound trips near zero crossings
+    np.testing.assert_allclose(d2, 2 * d1, rtol=0, atol=1e-10 * np.abs(d2).max())
     assert np.abs(d1).max() > 1e-3 * np.abs(smooth.displacement).max()
 
 
@@ -291,15 +304,15 @@ def test_guards_on_roughness(beam, rough_profiles):
 
 
 @pytest.mark.parametrize(
-    "make",
+    "make, match",
     [
-        lambda: MovingForce(-1.0),
-        lambda: MovingMass(0.0),
-        lambda: Oscillator(-1e4, 1e4, 1e6),
-        lambda: Oscillator(1e4, -1.0, 1e6),
-        lambda: Oscillator(1e4, 1e4, 0.0),
+        (lambda: MovingForce(-1.0), "weight must be > 0 N"),
+        (lambda: MovingMass(0.0), "mass must be > 0 kg"),
+        (lambda: Oscillator(-1e4, 1e4, 1e6), "mass must be > 0 kg"),
+        (lambda: Oscillator(1e4, -1.0, 1e6), "damping must be >= 0"),
+        (lambda: Oscillator(1e4, 1e4, 0.0), "stiffness must be > 0"),
     ],
 )
-def test_vehicle_validation(make):
-    with pytest.raises(ValueError):
+def test_vehicle_validation(make, match):
+    with pytest.raises(ValueError, match=match):
         make()

@@ -17,7 +17,7 @@ def test_paper_constants_are_the_papers():
     assert paper.VEHICLE_II.stiffness == 3.944e5
     assert paper.TABLE1[("damaged", "I")] == (6.93, 2.42, 5.72)
     assert paper.pavement("normal").iso_class() == "C"
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="unknown paper pavement 'ordinary'"):
         paper.pavement("ordinary")
 
 
