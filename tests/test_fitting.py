@@ -434,8 +434,8 @@ def test_degenerate_component_sits_on_the_spike_at_the_sigma_floor(x, spikes):
         k = int(np.argmin(np.abs(fit.mu - np.log(value))))
         assert fit.mu[k] == pytest.approx(np.log(value), abs=1e-12)
         assert fit.sigma[k] == pytest.approx(floor, rel=1e-12)
-        # observed |w - share| <= 1.1e-5 (the tail of the other component at the spike)
-        assert fit.weight[k] == pytest.approx(share, abs=5e-5)
+        # observed |w - share| <= 9.1e-6 (the tail of the other component at the spike)
+        assert fit.weight[k] == pytest.approx(share, abs=3e-5)
     if len(spikes) == 1:  # the other component is not collapsed
         assert fit.sigma.max() > 100 * floor
 

@@ -44,7 +44,8 @@ def test_beam_element_matrices_are_the_quadrature_of_hermite_cubics():
     n, n_ss = hermite(s, h)
     mass = m * (n * w) @ n.T
     stiff = ei * (n_ss * w) @ n_ss.T
-    # exact polynomial quadrature: only rounding differs (observed 2e-16 relative)
+    # exact polynomial quadrature: only rounding differs (observed 3.9e-16 for M and
+    # 1.6e-15 for K, relative to the largest entry)
     np.testing.assert_allclose(beam.consistent_mass(h, m), mass, rtol=0,
                                atol=1e-13 * np.abs(mass).max())
     np.testing.assert_allclose(beam.stiffness(h, ei), stiff, rtol=0,
@@ -81,7 +82,7 @@ def test_grillage_member_energies(axis):
     kinetic = 0.5 * np.sum(wt * (m * w(s) ** 2 + jm * phi**2))
     k = beam.grillage_stiffness(h, ei, gj, axis=axis)
     mm = beam.grillage_mass(h, m, jm, axis=axis)
-    # observed 1e-16 relative (exact quadrature)
+    # exact quadrature: observed 1.7e-15 (strain) and 2.2e-16 (kinetic) relative
     assert 0.5 * u @ k @ u == pytest.approx(strain, rel=1e-12)
     assert 0.5 * u @ mm @ u == pytest.approx(kinetic, rel=1e-12)
     # the torsion blocks alone: GJ/h [[1, -1], [-1, 1]] and rho I_p h/6 [[2, 1], [1, 2]]
@@ -119,7 +120,7 @@ def test_acm_mass_is_the_quadrature_of_its_shape_functions():
     weights = np.outer(ws, wt).ravel()
     n, *_ = acm.acm_shape_functions(ss.ravel(), tt.ravel(), a, b)
     mass = mu * (n.T * weights) @ n
-    # observed 4e-16 relative
+    # exact quadrature: observed 1.3e-15 relative to the largest entry
     np.testing.assert_allclose(acm.acm_mass(a, b, mu), mass, rtol=0,
                                atol=1e-12 * np.abs(mass).max())
 
@@ -152,7 +153,7 @@ def test_acm_stiffness_is_the_bending_energy_of_represented_fields():
                       for x, y in corners]).ravel()
         kappa = -np.stack([deriv(ss, tt, 2, 0), deriv(ss, tt, 0, 2), 2 * deriv(ss, tt, 1, 1)])
         energy = 0.5 * np.sum(weights * np.einsum("iab,ij,jab->ab", kappa, rigidity, kappa))
-        # observed 3e-15 relative
+        # exact quadrature: observed up to 1.4e-14 relative
         assert 0.5 * u @ k @ u == pytest.approx(energy, rel=1e-11)
 
 

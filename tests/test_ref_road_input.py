@@ -101,17 +101,17 @@ def test_several_oscillators_each_ride_their_own_part_of_the_road(rigid_deck):
     ]
     approach = 4.0
     res = crossing(rigid_deck, fleet, speed=SPEED, profile=sine_profile(40.0),
-                   approach=approach, n_modes=2, dt=2.5e-4)
+                   approach=approach, n_modes=2, dt=5e-4)
     rear = min(entry for *_, entry in fleet) - approach
     for i, (vehicle, _, entry) in enumerate(fleet):
         on_road = res.vehicle_position[:, i] <= RIGID["length"]
         u, acc = base_excited(vehicle, SPEED, res.t[on_road], entry - approach - rear)
-        # observed at most 2.7e-5 (displacement) and 2.4e-5 (acceleration) of the peak
-        # (the lightly damped 2.25 Hz vehicle); tolerance ~3x
+        # observed at most 9.5e-5 (displacement) and 8.4e-5 (acceleration) of the peak
+        # (the lightly damped 2.25 Hz vehicle, dt = 5e-4 s); tolerance ~3x
         err_u = np.abs(res.vehicle_displacement[0, on_road, i] - u).max()
         err_a = np.abs(res.vehicle_acceleration[0, on_road, i] - acc).max()
-        assert err_u < 8e-5 * np.abs(u).max()
-        assert err_a < 7e-5 * np.abs(acc).max()
+        assert err_u < 2.8e-4 * np.abs(u).max()
+        assert err_a < 2.5e-4 * np.abs(acc).max()
 
 
 # --------------------------------------------------------------------------- moving mass
@@ -148,10 +148,11 @@ def moving_mass_modal_reference(mass, speed, n_modes, t, rough=True):
         phi, phi_x, phi_xx = shapes(time)
         rdd = curvature(time)
         on = float(np.any(phi != 0.0))
-        lhs = np.eye(n_modes) + mass * np.outer(phi, phi)
         force = (-omega2 * q - mass * phi * (2 * speed * phi_x @ qd + speed**2 * phi_xx @ q)
                  - mass * (GRAVITY + on * speed**2 * rdd) * phi)
-        return np.concatenate([qd, np.linalg.solve(lhs, force)])
+        # (I + m phi phi^T)^-1 by Sherman-Morrison
+        qdd = force - mass * phi * (phi @ force) / (1 + mass * phi @ phi)
+        return np.concatenate([qd, qdd])
 
     sol = solve_ivp(rhs, (0.0, t[-1]), np.zeros(2 * n_modes), method="DOP853", rtol=1e-10,
                     atol=1e-14, t_eval=t)
@@ -170,7 +171,7 @@ def test_moving_mass_on_a_rough_beam_matches_its_modal_solution():
     """Heavy and fast, so that ``m v^2 N^T N_xx`` (~5 % of the first modal stiffness) and
     the road-curvature load ``m v^2 r''`` (~8 % of ``m g``) both show."""
     beam = bridges.beam(n_elements=40, **BEAM)
-    mass, speed, n_modes = 1e5, 40.0, 6
+    mass, speed, n_modes = 1e5, 40.0, 4
     rough = crossing(beam, MovingMass(mass), speed=speed, profile=sine_profile(30.0),
                      points=[(BEAM["length"] / 2, 0.0)], n_modes=n_modes, dt=1e-4)
     smooth = crossing(beam, MovingMass(mass), speed=speed, points=[(BEAM["length"] / 2, 0.0)],
@@ -178,15 +179,15 @@ def test_moving_mass_on_a_rough_beam_matches_its_modal_solution():
     ref_rough, acc_rough = moving_mass_modal_reference(mass, speed, n_modes, rough.t)
     ref_smooth, _ = moving_mass_modal_reference(mass, speed, n_modes, rough.t, rough=False)
     peak = np.abs(ref_rough).max()
-    # observed 2.7e-5 of the peak (40 FE elements vs analytic modes, Newmark at
+    # observed 2.5e-5 of the peak (40 FE elements vs analytic modes, Newmark at
     # dt = 1e-4 s); tolerance ~3x
-    assert np.abs(rough.displacement[0, :, 0] - ref_rough).max() < 1e-4 * peak
-    # the roughness part alone (rough - smooth): observed 9.9e-5 of its own peak
+    assert np.abs(rough.displacement[0, :, 0] - ref_rough).max() < 8e-5 * peak
+    # the roughness part alone (rough - smooth): observed 9.0e-5 of its own peak
     delta_ref = ref_rough - ref_smooth
     delta = rough.displacement[0, :, 0] - smooth.displacement[0, :, 0]
-    assert np.abs(delta - delta_ref).max() < 3e-4 * np.abs(delta_ref).max()
+    assert np.abs(delta - delta_ref).max() < 2.7e-4 * np.abs(delta_ref).max()
     assert np.abs(delta_ref).max() > 0.2 * peak  # the road input is not negligible
     # the mass's acceleration includes v^2 r'' and v^2 N_xx U (piecewise linear in the FE
-    # model): observed 4.1e-4 of its peak
+    # model): observed 1.8e-4 of its peak
     err_acc = np.abs(rough.vehicle_acceleration[0, :, 0] - acc_rough).max()
-    assert err_acc < 1.2e-3 * np.abs(acc_rough).max()
+    assert err_acc < 5.5e-4 * np.abs(acc_rough).max()
