@@ -175,3 +175,30 @@ def test_points_outside_beam():
     assert bridge.shape_rows([L * (1 + 1e-13)])[0].shape == (1, 4)  # round-off accepted
     with pytest.raises(ValueError, match="length must be a positive"):
         beam.stiffness(-1.0, EI)
+
+
+def test_zero_torsion_and_zero_rotary_inertia_are_allowed():
+    """``GJ = 0`` and ``rho I_p = 0`` are documented as allowed: zero torsion blocks."""
+    h = 2.0
+    k = beam.grillage_stiffness(h, EI, 0.0, axis="x")
+    m = beam.grillage_mass(h, M, 0.0, axis="x")
+    np.testing.assert_array_equal(k[np.ix_([1, 4], [1, 4])], 0.0)
+    np.testing.assert_array_equal(m[np.ix_([1, 4], [1, 4])], 0.0)
+    np.testing.assert_array_equal(beam.grillage_mass(h, M), m)  # the default: no I_p
+    with pytest.raises(ValueError, match="torsional_stiffness must be a non-negative"):
+        beam.grillage_stiffness(h, EI, -1.0)
+    with pytest.raises(ValueError, match="polar_mass_per_length must be a non-negative"):
+        beam.grillage_mass(h, M, -1.0)
+
+
+def test_shape_functions_short_element_and_zero_length():
+    h = 0.4  # elements shorter than 1 m are fine
+    s = np.linspace(0.0, h, 5)
+    n, n_s, _ = beam.shape_functions(s, h)
+    np.testing.assert_allclose(n[:, 0] + n[:, 2], 1.0)  # a rigid translation
+    np.testing.assert_allclose(n[:, 1] + n[:, 3] + h * n[:, 2], s, atol=1e-15)  # w = s
+    np.testing.assert_allclose(n_s[:, 1] + n_s[:, 3] + h * n_s[:, 2], 1.0)
+    with pytest.raises(ValueError, match="length must be positive"):
+        beam.shape_functions([0.0], 0.0)
+    with pytest.raises(ValueError, match="length must be positive"):
+        beam.shape_functions([0.0], np.inf)

@@ -96,3 +96,20 @@ def test_free_vibration_and_daf_at_a_support(beam):
     np.testing.assert_array_equal(res.displacement[0, :, 1], 0.0)  # the support stays put
     with pytest.raises(ValueError, match="zero static response"):
         res.daf()
+
+
+def test_profile_length_guard_is_at_the_path_length(beam):
+    """The path is approach + span; a profile exactly that long is enough, shorter is not."""
+    approach, x0 = 5.0, 2.0
+    vehicle = Oscillator(1e4, 1e4, 1e6)
+
+    def profile(length):
+        x = x0 + np.linspace(0.0, length, 301)
+        return Profiles(x, 1e-3 * np.sin(x), 1e-3 * np.cos(x), f_max=0.5)
+
+    res = crossing(beam, vehicle, speed=SPEED, profile=profile(approach + L),
+                   approach=approach, n_modes=2)
+    assert res.vehicle_position[-1, 0] == L
+    with pytest.raises(ValueError, match="shorter than the path"):
+        crossing(beam, vehicle, speed=SPEED, profile=profile(approach + L - 0.05),
+                 approach=approach, n_modes=2)
