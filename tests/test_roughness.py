@@ -170,3 +170,17 @@ def test_user_built_profile_one_sample():
     np.testing.assert_allclose(s, [[0.01, 0.01]])
     with pytest.raises(ValueError, match=r"elevation must have shape \(n_samples, 11\)"):
         rg.Profiles(x, np.zeros((2, 10)), np.zeros((2, 10)))
+
+
+def test_iso_class_of_a_psd_given_at_another_reference_frequency():
+    psd = rg.ISO8608PSD(gd0=64e-6, n0=0.2)  # G(0.1) = 64e-6 (0.1/0.2)^-2 = 256e-6: class C
+    assert float(psd(0.1)) == pytest.approx(256e-6)
+    assert psd.iso_class() == rg.iso_class_of(float(psd(0.1))) == "C"
+
+
+def test_two_series_terms_are_the_minimum():
+    psd = rg.HondaPSD(a=1e-6, f_min=0.05, f_max=0.1)
+    two = rg.sample(psd, length=3.0, dx=1.0, n_samples=1, seed=0, n_terms=2)
+    assert two.elevation.shape == (1, 4)
+    with pytest.raises(ValueError, match="n_terms must be an integer >= 2"):
+        rg.sample(psd, length=1.0, dx=1.0, n_samples=1, seed=0, n_terms=1)

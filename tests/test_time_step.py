@@ -44,7 +44,15 @@ def _whole_steps(dt: float, time: float = CROSSING_TIME) -> float:
     ],
 )
 def test_default_dt_is_the_documented_minimum(beam, vehicle, f_road, speed, binding):
-    time = L / speed
+    _check_default_dt(beam, vehicle, f_road, speed, binding, approach=0.0)
+
+
+def test_default_dt_counts_the_approach(beam):
+    _check_default_dt(beam, MovingForce(1e5), None, 50.0, "crossing", approach=5.0)
+
+
+def _check_default_dt(beam, vehicle, f_road, speed, binding, approach):
+    time = (L + approach) / speed
     candidates = {"bridge": 1 / beam.frequencies(1)[0] / 50, "crossing": time / 200}
     if isinstance(vehicle, Oscillator):
         candidates["vehicle"] = 2 * np.pi / vehicle.natural_frequency / 20
@@ -52,10 +60,10 @@ def test_default_dt_is_the_documented_minimum(beam, vehicle, f_road, speed, bind
         candidates["road"] = 1 / (speed * f_road) / 20
     assert min(candidates, key=candidates.get) == binding
     expected = _whole_steps(min(candidates.values()), time)
-    assert default_dt(beam, vehicle, speed=speed, f_road=f_road) == pytest.approx(
-        expected, rel=1e-12)
+    assert default_dt(beam, vehicle, speed=speed, f_road=f_road,
+                      approach=approach) == pytest.approx(expected, rel=1e-12)
     profile = None if f_road is None else _rough(f_road)
-    res = crossing(beam, vehicle, speed=speed, profile=profile, n_modes=2)
+    res = crossing(beam, vehicle, speed=speed, profile=profile, n_modes=2, approach=approach)
     assert res.dt == pytest.approx(expected, rel=1e-12)
     assert res.t[-1] == pytest.approx(time, rel=1e-12)
 
