@@ -44,19 +44,30 @@ def road(s, phase=0.3):
             -AMPLITUDE * k**2 * np.sin(arg))
 
 
-def base_excited(vehicle: Oscillator, speed: float, t: np.ndarray, s_start: float):
-    """Independent single-DOF reference: displacement and acceleration at times ``t``."""
+def base_excited(vehicle: Oscillator, speed: float, t: np.ndarray, s_start: float,
+                 s_exit: float = np.inf):
+    """Independent single-DOF reference: displacement and acceleration at times ``t``.
+
+    Past the path distance ``s_exit`` (the vehicle has left the deck) the road is level
+    at the exit elevation.
+    """
     m, c, k = vehicle.mass, vehicle.damping, vehicle.stiffness
 
+    def base(time):
+        s = s_start + speed * time
+        r, rd, _ = road(np.minimum(s, s_exit))
+        return r, np.where(s > s_exit, 0.0, rd)
+
     def rhs(time, y):
-        r, rd, _ = road(s_start + speed * time)
+        r, rd = base(time)
         return [y[1], -(c * (y[1] - speed * rd) + k * (y[0] - r)) / m]
 
-    r0, rd0, _ = road(s_start)
+    r0, rd0 = base(0.0)
+    exit_time = (s_exit - s_start) / speed
     sol = solve_ivp(rhs, (0.0, t[-1]), [r0, speed * rd0], method="DOP853", rtol=1e-11,
-                    atol=1e-14, t_eval=t)
+                    atol=1e-14, t_eval=t, max_step=np.inf if exit_time > t[-1] else 0.01)
     u, ud = sol.y
-    r, rd, _ = road(s_start + speed * t)
+    r, rd = base(t)
     acc = -(c * (ud - speed * rd) + k * (u - r)) / m
     return u, acc
 
@@ -92,7 +103,8 @@ def test_several_oscillators_each_ride_their_own_part_of_the_road(rigid_deck):
     """On a near-rigid deck the vehicles do not interact: each is its own SDOF reference.
 
     Vehicle ``i`` starts ``entry_x_i - rear`` ahead of the rearmost one, so it reads the
-    profile that much further along. Compared until it leaves the deck.
+    profile that much further along; once it has left the deck (``x > L``) it rides a level
+    road at its exit elevation until the last vehicle is off.
     """
     fleet = [
         (VEHICLE, 0.0, 0.0),
@@ -104,14 +116,20 @@ def test_several_oscillators_each_ride_their_own_part_of_the_road(rigid_deck):
                    approach=approach, n_modes=2, dt=5e-4)
     rear = min(entry for *_, entry in fleet) - approach
     for i, (vehicle, _, entry) in enumerate(fleet):
-        on_road = res.vehicle_position[:, i] <= RIGID["length"]
-        u, acc = base_excited(vehicle, SPEED, res.t[on_road], entry - approach - rear)
-        # observed at most 9.5e-5 (displacement) and 8.4e-5 (acceleration) of the peak
-        # (the lightly damped 2.25 Hz vehicle, dt = 5e-4 s); tolerance ~3x
-        err_u = np.abs(res.vehicle_displacement[0, on_road, i] - u).max()
-        err_a = np.abs(res.vehicle_acceleration[0, on_road, i] - acc).max()
-        assert err_u < 2.8e-4 * np.abs(u).max()
-        assert err_a < 2.5e-4 * np.abs(acc).max()
+        s_start = entry - approach - rear
+        u, acc = base_excited(vehicle, SPEED, res.t, s_start, s_exit=RIGID["length"] - rear)
+        err_u = np.abs(res.vehicle_displacement[0, :, i] - u) / np.abs(u).max()
+        err_a = np.abs(res.vehicle_acceleration[0, :, i] - acc) / np.abs(acc).max()
+        on = res.vehicle_position[:, i] <= RIGID["length"]
+        # on the road: observed at most 9.5e-5 (displacement) and 8.4e-5 (acceleration) of
+        # the peak (the lightly damped 2.25 Hz vehicle, dt = 5e-4 s); tolerance ~3x
+        assert err_u[on].max() < 2.8e-4
+        assert err_a[on].max() < 2.5e-4
+        # after the exit the base velocity jumps to 0, a kink Newmark resolves to O(dt):
+        # observed 3.6e-4 and 2.5e-4
+        assert err_u.max() < 1.1e-3
+        assert err_a.max() < 7.5e-4
+    assert res.vehicle_position[-1, 0] > RIGID["length"] + 7.0  # the front one left early
 
 
 # --------------------------------------------------------------------------- moving mass

@@ -184,3 +184,27 @@ def test_two_series_terms_are_the_minimum():
     assert two.elevation.shape == (1, 4)
     with pytest.raises(ValueError, match="n_terms must be an integer >= 2"):
         rg.sample(psd, length=1.0, dx=1.0, n_samples=1, seed=0, n_terms=1)
+
+
+@pytest.mark.parametrize("b", [1.0, 2.0, 2.5])
+def test_variance_closed_form_for_other_exponents(b):
+    psd = rg.HondaPSD(a=2e-6, b=b, f_min=0.05, f_max=3.3)  # b = 1 is the logarithmic case
+    numeric, _ = integrate.quad(lambda v: float(psd(v)), 0.05, 3.3, limit=200)
+    assert psd.variance() == pytest.approx(numeric, rel=1e-8)
+
+
+def test_profile_grid_reaches_the_requested_length():
+    p = rg.sample(rg.honda("good"), length=10.03, dx=0.05, n_samples=1, seed=0)
+    assert p.x[-1] >= 10.03 > p.x[-2]  # the first grid point at or past the length
+    assert p.x.size == 202
+    exact = rg.sample(rg.honda("good"), length=10.0, dx=0.05, n_samples=1, seed=0)
+    assert exact.x.size == 201 and exact.x[-1] == pytest.approx(10.0)
+
+
+def test_user_profile_of_two_points_and_bad_grids():
+    two = rg.Profiles([0.0, 1.0], [0.0, 0.01], [0.01, 0.01])
+    np.testing.assert_allclose(two.at(0.5)[0], [0.005])  # (n_samples,) for a scalar x
+    with pytest.raises(ValueError, match="at least 2 positions"):
+        rg.Profiles([0.0], [0.0], [0.0])
+    with pytest.raises(ValueError, match="1-D array"):
+        rg.Profiles([[0.0, 1.0]], [0.0, 0.01], [0.01, 0.01])

@@ -121,3 +121,18 @@ def test_profile_length_guard_is_at_the_path_length(beam):
     with pytest.raises(ValueError, match="shorter than the path"):
         crossing(beam, vehicle, speed=SPEED, profile=profile(approach + L - 0.05),
                  approach=approach, n_modes=2)
+
+
+def test_a_step_of_exactly_ten_per_vehicle_period_is_accepted(beam):
+    """``dt = T/10`` is allowed although rounding may put it a few ulps above the limit."""
+    limit = 2 * np.pi / STIFF.natural_frequency / 10
+    speed = L / (400 * limit)  # the crossing is 400 such steps
+    res = crossing(beam, STIFF, speed=speed, dt=limit, n_modes=2)
+    assert res.t.size == 401
+    assert res.dt == pytest.approx(limit, rel=1e-14)
+
+
+@pytest.mark.parametrize("dt", [0.0, -1e-3])
+def test_a_non_positive_step_is_refused(beam, dt):
+    with pytest.raises(ValueError, match="dt must be > 0"):
+        crossing(beam, MovingForce(1e5), speed=SPEED, dt=dt)
