@@ -102,6 +102,7 @@ def test_free_vibration_and_daf_at_a_support(beam):
     assert np.all(res.static[250:] == 0.0)  # the load has left
     assert np.abs(res.displacement[0, 251:, 0]).max() > 0  # the deck still vibrates
     np.testing.assert_array_equal(res.displacement[0, :, 1], 0.0)  # the support stays put
+    np.testing.assert_array_equal(res.contact_force, -1e5)  # F_c = -W, upward positive
     with pytest.raises(ValueError, match="zero static response"):
         res.daf()
 
