@@ -209,3 +209,7 @@ def test_moving_mass_on_a_rough_beam_matches_its_modal_solution():
     # model): observed 1.8e-4 of its peak
     err_acc = np.abs(rough.vehicle_acceleration[0, :, 0] - acc_rough).max()
     assert err_acc < 5.5e-4 * np.abs(acc_rough).max()
+    # its contact force (eq. 6, upward positive) is -m (g + acceleration)
+    force = -mass * (GRAVITY + acc_rough)
+    assert np.abs(rough.contact_force[0, :, 0] - force).max() < 5.5e-4 * mass * np.abs(
+        acc_rough).max()

@@ -208,3 +208,46 @@ def test_user_profile_of_two_points_and_bad_grids():
         rg.Profiles([0.0], [0.0], [0.0])
     with pytest.raises(ValueError, match="1-D array"):
         rg.Profiles([[0.0, 1.0]], [0.0, 0.01], [0.01, 0.01])
+
+
+def test_psd_guards_at_zero():
+    with pytest.raises(ValueError, match="roughness coefficient a must be > 0"):
+        rg.HondaPSD(a=0.0)
+    with pytest.raises(ValueError, match="n0 must be > 0"):
+        rg.ISO8608PSD(gd0=1e-5, n0=0.0)
+    with pytest.raises(ValueError, match="cut-off frequencies must be finite"):
+        rg.HondaPSD(a=1e-6, f_min=0.05, f_max=np.inf)
+
+
+def test_profiles_length_indexing_and_smooth():
+    x = 2.0 + np.linspace(0.0, 6.0, 7)
+    elevation = np.arange(21.0).reshape(3, 7) * 1e-3
+    p = rg.Profiles(x, elevation, np.zeros((3, 7)))
+    assert p.length == pytest.approx(6.0)
+    np.testing.assert_array_equal(p[-1].elevation, elevation[2:])
+    np.testing.assert_array_equal(p[-3].elevation, elevation[:1])
+    smooth = rg.Profiles.smooth(10.0, dx=1.0)
+    np.testing.assert_array_equal(smooth.x, np.arange(11.0))
+    assert np.all(smooth.elevation == 0.0) and smooth.n_samples == 1
+    for bad in ("elevation", "slope"):
+        parts = {"elevation": np.zeros(7), "slope": np.zeros(7)}
+        parts[bad][3] = np.nan
+        with pytest.raises(ValueError, match="must be finite"):
+            rg.Profiles(x, parts["elevation"], parts["slope"])
+
+
+def test_cubic_profile_is_interpolated_exactly_up_to_its_ends():
+    """A cubic road is in the Hermite space: elevation, slope and curvature are exact
+    everywhere, the last grid interval and both end points included."""
+    x = np.linspace(1.0, 4.0, 7)
+
+    def road(s):
+        return 1e-3 * (s**3 - 2 * s**2 + 0.5), 1e-3 * (3 * s**2 - 4 * s), 1e-3 * (6 * s - 4)
+
+    r, slope, _ = road(x)
+    p = rg.Profiles(x, r, slope)
+    s = np.r_[1.0, 1.2, 3.6, 3.9, 4.0]
+    e, sl = p.at(s)
+    np.testing.assert_allclose(e[0], road(s)[0], rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(sl[0], road(s)[1], rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(p.curvature(s)[0], road(s)[2], rtol=1e-10, atol=1e-15)

@@ -137,3 +137,20 @@ def test_a_step_of_exactly_ten_per_vehicle_period_is_accepted(beam):
 def test_a_non_positive_step_is_refused(beam, dt):
     with pytest.raises(ValueError, match="dt must be > 0"):
         crossing(beam, MovingForce(1e5), speed=SPEED, dt=dt)
+
+
+def test_free_time_guard(beam):
+    with pytest.raises(ValueError, match="free_time must be >= 0"):
+        crossing(beam, MovingForce(1e5), speed=SPEED, free_time=-0.5)
+
+
+def test_vehicle_lists_and_beam_outputs_by_x_alone(beam):
+    """``(vehicle, lane_y)`` pairs enter at x = 0; beam outputs may be given as x only."""
+    force = MovingForce(1e5)
+    kwargs = dict(speed=SPEED, n_modes=4, dt=CROSSING_TIME / 100)
+    ref = crossing(beam, force, points=[(L / 2, 0.0)], **kwargs)
+    pair = crossing(beam, [(force, 0.0)], points=[(L / 2, 0.0)], **kwargs)
+    by_x = crossing(beam, force, points=[[L / 2]], **kwargs)
+    np.testing.assert_array_equal(pair.displacement, ref.displacement)
+    np.testing.assert_array_equal(by_x.displacement, ref.displacement)
+    np.testing.assert_array_equal(by_x.output_xy, [[L / 2, 0.0]])
