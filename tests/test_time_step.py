@@ -119,7 +119,8 @@ def test_profile_length_guard_is_at_the_path_length(beam):
     res = crossing(beam, vehicle, speed=SPEED, profile=profile(approach + L),
                    approach=approach, n_modes=2)
     assert res.vehicle_position[-1, 0] == L
-    with pytest.raises(ValueError, match="shorter than the path"):
+    # the solver's own guard, not the later one of Profiles.at
+    with pytest.raises(ValueError, match=r"roughness profile \(.* m\) is shorter than the path"):
         crossing(beam, vehicle, speed=SPEED, profile=profile(approach + L - 0.05),
                  approach=approach, n_modes=2)
 
