@@ -155,3 +155,10 @@ def test_vehicle_lists_and_beam_outputs_by_x_alone(beam):
     np.testing.assert_array_equal(pair.displacement, ref.displacement)
     np.testing.assert_array_equal(by_x.displacement, ref.displacement)
     np.testing.assert_array_equal(by_x.output_xy, [[L / 2, 0.0]])
+
+
+@pytest.mark.parametrize("speed", [11.0, 13.0, 17.3])
+def test_the_rearmost_vehicle_ends_exactly_on_the_far_support(beam, speed):
+    """``x = v t`` rounds to L (1 +- 2e-16) at these speeds; the solver snaps it to L."""
+    res = crossing(beam, MovingForce(1e5), speed=speed, n_modes=2, dt=L / speed / 97)
+    assert res.vehicle_position[-1, 0] == L
