@@ -251,3 +251,18 @@ def test_cubic_profile_is_interpolated_exactly_up_to_its_ends():
     np.testing.assert_allclose(e[0], road(s)[0], rtol=1e-12, atol=1e-16)
     np.testing.assert_allclose(sl[0], road(s)[1], rtol=1e-12, atol=1e-16)
     np.testing.assert_allclose(p.curvature(s)[0], road(s)[2], rtol=1e-10, atol=1e-15)
+
+
+@pytest.mark.parametrize("b", [0.0, -1.0, np.nan])
+def test_exponent_guard(b):
+    with pytest.raises(ValueError, match="exponent b must be > 0"):
+        rg.HondaPSD(a=1e-6, b=b)
+
+
+@pytest.mark.parametrize("length, dx", [(30.0, 0.05), (5000.0, 0.1), (200.0, 0.01)])
+def test_default_n_terms_is_the_smallest_power_of_two(length, dx):
+    psd = rg.honda("good")  # f_min = 0.05: 64 / f_min = 1280 m
+    n = rg.default_n_terms(psd, length, dx)
+    need = max(length, 64 / psd.f_min)
+    assert n & (n - 1) == 0  # a power of two
+    assert 2 * n * dx >= need > n * dx  # period 2 N dx long enough, N/2 would not be
