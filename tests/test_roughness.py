@@ -259,10 +259,71 @@ def test_exponent_guard(b):
         rg.HondaPSD(a=1e-6, b=b)
 
 
-@pytest.mark.parametrize("length, dx", [(30.0, 0.05), (5000.0, 0.1), (200.0, 0.01)])
+@pytest.mark.parametrize("length, dx", [(30.0, 0.05), (5000.0, 0.1), (200.0, 0.01),
+                                        (30.0, 1280 / 16384)])  # 64/f_min = 2 N dx exactly
 def test_default_n_terms_is_the_smallest_power_of_two(length, dx):
     psd = rg.honda("good")  # f_min = 0.05: 64 / f_min = 1280 m
     n = rg.default_n_terms(psd, length, dx)
     need = max(length, 64 / psd.f_min)
     assert n & (n - 1) == 0  # a power of two
     assert 2 * n * dx >= need > n * dx  # period 2 N dx long enough, N/2 would not be
+
+
+def test_iso_class_table_and_bands():
+    levels = np.array(list(rg.ISO8608_CLASSES.values()))
+    np.testing.assert_allclose(levels, 16e-6 * 4.0 ** np.arange(8), rtol=1e-12)  # A .. H
+    bands = list(rg.ISO8608_BANDS.values())
+    for (lower, upper), level in zip(bands, levels, strict=True):
+        assert lower == pytest.approx(level / 2) and upper in (pytest.approx(2 * level), np.inf)
+    for (_, upper), (lower, _) in zip(bands[:-1], bands[1:], strict=True):
+        assert upper == pytest.approx(lower)  # adjacent bands touch
+    assert bands[-1][1] == np.inf
+    for bad in (0.0, -1e-6, np.nan):
+        with pytest.raises(ValueError, match="must be > 0"):
+            rg.iso_class_of(bad)
+
+
+def test_waviness_one_is_allowed():
+    psd = rg.ISO8608PSD(gd0=1e-5, waviness=1.0)
+    assert float(psd(0.2)) == pytest.approx(0.5e-5)
+    with pytest.raises(ValueError, match="waviness must be > 0"):
+        rg.ISO8608PSD(gd0=1e-5, waviness=0.0)
+
+
+def test_band_guard_and_seed_guard():
+    with pytest.raises(ValueError, match="need f_min < f_max"):
+        rg.HondaPSD(a=1e-6, f_min=1.0, f_max=1.0)
+    for seed in (-1, True, 1.5):
+        with pytest.raises(ValueError, match="seed must be a non-negative int"):
+            rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=1, seed=seed)
+
+
+def test_amplitudes_follow_eq_3_for_every_term():
+    psd = rg.honda("good")
+    n_terms, dx = 8, 0.1  # df = 0.625 cycle/m: terms 1..5 inside the band
+    df = 1 / (2 * n_terms * dx)
+    f = np.arange(n_terms) * df
+    expected = np.sqrt(2 * psd(f) * df)
+    np.testing.assert_allclose(rg.amplitudes(psd, n_terms, dx), expected, rtol=1e-14)
+    assert expected[0] == 0.0 and expected[1] > 0.0
+
+
+def test_profiles_first_sample_default_grid_and_nyquist():
+    x = np.linspace(0.0, 2.0, 5)  # dx = 0.5 m
+    p = rg.Profiles(x, np.arange(10.0).reshape(2, 5), np.zeros((2, 5)))
+    np.testing.assert_array_equal(p[0].elevation, p.elevation[:1])
+    np.testing.assert_array_equal(p[1].elevation, p.elevation[1:])
+    assert p.highest_frequency == pytest.approx(1.0)  # f_max unknown: 1/(2 dx)
+    np.testing.assert_array_equal(rg.Profiles.smooth(3.0).x, [0.0, 1.0, 2.0, 3.0])  # dx = 1 m
+
+
+def test_profiles_and_psds_are_frozen():
+    import dataclasses
+
+    p = rg.Profiles.smooth(3.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.f_max = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rg.honda("good").a = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rg.iso8608("C").gd0 = 1.0
