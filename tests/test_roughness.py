@@ -327,3 +327,13 @@ def test_profiles_and_psds_are_frozen():
         rg.honda("good").a = 1.0
     with pytest.raises(dataclasses.FrozenInstanceError):
         rg.iso8608("C").gd0 = 1.0
+
+
+def test_more_guards_at_their_boundaries():
+    x = np.linspace(0.0, 1.0, 3)
+    with pytest.raises(ValueError, match="f_max must be > 0"):
+        rg.Profiles(x, np.zeros(3), np.zeros(3), f_max=0.0)
+    with pytest.raises(ValueError, match="start must be a non-negative integer"):
+        rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=1, seed=0, start=-1)
+    with pytest.raises(ValueError, match="waviness must be > 0"):
+        rg.ISO8608PSD(gd0=1e-5, waviness=-1.0)
