@@ -260,7 +260,8 @@ def test_exponent_guard(b):
 
 
 @pytest.mark.parametrize("length, dx", [(30.0, 0.05), (5000.0, 0.1), (200.0, 0.01),
-                                        (30.0, 1280 / 16384)])  # 64/f_min = 2 N dx exactly
+                                        (30.0, 1280 / 16384),  # 64/f_min = 2 N dx exactly
+                                        (30.0, 0.065)])  # 64/f_min/(2 dx) = 1.2 * 8192
 def test_default_n_terms_is_the_smallest_power_of_two(length, dx):
     psd = rg.honda("good")  # f_min = 0.05: 64 / f_min = 1280 m
     n = rg.default_n_terms(psd, length, dx)
@@ -337,3 +338,15 @@ def test_more_guards_at_their_boundaries():
         rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=1, seed=0, start=-1)
     with pytest.raises(ValueError, match="waviness must be > 0"):
         rg.ISO8608PSD(gd0=1e-5, waviness=-1.0)
+
+
+def test_sampling_at_exactly_the_nyquist_spacing():
+    """``dx = 1/(2 f_max)`` is allowed (M = 2N); the top series term is then in the band."""
+    psd = rg.honda("good")
+    dx = 1 / (2 * psd.f_max)
+    fft = rg.sample(psd, length=20, dx=dx, n_samples=2, seed=1)
+    direct = rg.sample(psd, length=20, dx=dx, n_samples=2, seed=1, method="sum")
+    n_terms = rg.default_n_terms(psd, 20, dx)
+    assert rg.amplitudes(psd, n_terms, dx)[-1] > 0
+    # observed 5e-15 of the peak
+    assert np.abs(fft.elevation - direct.elevation).max() < 1e-12 * np.abs(direct.elevation).max()
