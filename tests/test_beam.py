@@ -70,7 +70,12 @@ def test_beam_frequencies_match_euler_bernoulli():
     bridge = bridges.beam(L, EI, M, 20)
     j = np.arange(1, 5)
     exact = (j**2 * np.pi**2 / L**2) * np.sqrt(EI / M) / (2.0 * np.pi)
-    assert np.allclose(bridge.frequencies(4), exact, rtol=5e-3)
+    error = bridge.frequencies(4) / exact - 1
+    # Hermite cubics with consistent mass converge from above as h^4: observed 4.2e-7,
+    # 6.7e-6, 3.4e-5, 1.07e-4 for modes 1-4 (20 elements); tolerance ~3x per mode, so a
+    # wrong mass matrix (e.g. a lumped one, error ~1e-3 in mode 1) fails
+    assert np.all(error > 0)
+    assert np.all(error < 3 * np.array([4.2e-7, 6.7e-6, 3.4e-5, 1.07e-4]))
     assert np.all(np.diff(bridge.frequencies()) > 0)
 
 
@@ -154,7 +159,8 @@ def test_nodes_dofs_and_shape_rows():
 )
 def test_bad_beam_input(kwargs):
     args = dict(length=L, EI=EI, mass_per_length=M, n_elements=4) | kwargs
-    with pytest.raises(ValueError):
+    (name,) = kwargs
+    with pytest.raises(ValueError, match=f"^{name} must"):
         bridges.beam(**args)
 
 
@@ -164,8 +170,35 @@ def test_points_outside_beam():
         bridge.shape_rows([L + 0.01])
     with pytest.raises(ValueError, match="outside"):
         bridge.contact_matrix([-0.5])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="derivative must be 0, 1 or 2"):
         bridge.contact_matrix([1.0], derivative=3)
     assert bridge.shape_rows([L * (1 + 1e-13)])[0].shape == (1, 4)  # round-off accepted
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="length must be > 0"):
         beam.stiffness(-1.0, EI)
+
+
+def test_zero_torsion_and_zero_rotary_inertia_are_allowed():
+    """``GJ = 0`` and ``rho I_p = 0`` are documented as allowed: zero torsion blocks."""
+    h = 2.0
+    k = beam.grillage_stiffness(h, EI, 0.0, axis="x")
+    m = beam.grillage_mass(h, M, 0.0, axis="x")
+    np.testing.assert_array_equal(k[np.ix_([1, 4], [1, 4])], 0.0)
+    np.testing.assert_array_equal(m[np.ix_([1, 4], [1, 4])], 0.0)
+    np.testing.assert_array_equal(beam.grillage_mass(h, M), m)  # the default: no I_p
+    with pytest.raises(ValueError, match="torsional_stiffness must be >= 0"):
+        beam.grillage_stiffness(h, EI, -1.0)
+    with pytest.raises(ValueError, match="polar_mass_per_length must be >= 0"):
+        beam.grillage_mass(h, M, -1.0)
+
+
+def test_shape_functions_short_element_and_zero_length():
+    h = 0.4  # elements shorter than 1 m are fine
+    s = np.linspace(0.0, h, 5)
+    n, n_s, _ = beam.shape_functions(s, h)
+    np.testing.assert_allclose(n[:, 0] + n[:, 2], 1.0)  # a rigid translation
+    np.testing.assert_allclose(n[:, 1] + n[:, 3] + h * n[:, 2], s, atol=1e-15)  # w = s
+    np.testing.assert_allclose(n_s[:, 1] + n_s[:, 3] + h * n_s[:, 2], 1.0)
+    with pytest.raises(ValueError, match="length must be positive"):
+        beam.shape_functions([0.0], 0.0)
+    with pytest.raises(ValueError, match="length must be positive"):
+        beam.shape_functions([0.0], np.inf)

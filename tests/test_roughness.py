@@ -47,23 +47,26 @@ def test_honda_presets_map_onto_iso_classes():
 
 
 @pytest.mark.parametrize(
-    "call",
+    "call, match",
     [
-        lambda: rg.HondaPSD(a=-1e-6),
-        lambda: rg.HondaPSD(a=1e-6, f_min=3.0, f_max=1.0),
-        lambda: rg.HondaPSD(a=1e-6, f_min=0.0),
-        lambda: rg.ISO8608PSD(gd0=0.0),
-        lambda: rg.honda("excellent"),
-        lambda: rg.iso8608("Z"),
-        lambda: rg.sample(rg.honda("good"), length=-1, dx=0.05, n_samples=2, seed=0),
-        lambda: rg.sample(rg.honda("good"), length=10, dx=0.0, n_samples=2, seed=0),
-        lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=0, seed=0),
-        lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=2, seed=0,
-                          method="fast"),
+        (lambda: rg.HondaPSD(a=-1e-6), "roughness coefficient a must be > 0"),
+        (lambda: rg.HondaPSD(a=1e-6, f_min=3.0, f_max=1.0), "need f_min < f_max"),
+        (lambda: rg.HondaPSD(a=1e-6, f_min=0.0), "f_min must be > 0"),
+        (lambda: rg.ISO8608PSD(gd0=0.0), r"Gd\(n0\) must be > 0"),
+        (lambda: rg.honda("excellent"), "unknown pavement condition"),
+        (lambda: rg.iso8608("Z"), "unknown ISO 8608 class"),
+        (lambda: rg.sample(rg.honda("good"), length=-1, dx=0.05, n_samples=2, seed=0),
+         "length must be > 0"),
+        (lambda: rg.sample(rg.honda("good"), length=10, dx=0.0, n_samples=2, seed=0),
+         "dx must be > 0"),
+        (lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=0, seed=0),
+         "n_samples must be an integer >= 1"),
+        (lambda: rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=2, seed=0,
+                           method="fast"), "method must be 'fft' or 'sum'"),
     ],
 )
-def test_bad_input_raises_value_error(call):
-    with pytest.raises(ValueError):
+def test_bad_input_raises_value_error(call, match):
+    with pytest.raises(ValueError, match=match):
         call()
 
 
@@ -165,5 +168,185 @@ def test_user_built_profile_one_sample():
     e, s = ramp.at([2.5, 7.25])
     np.testing.assert_allclose(e, [[0.025, 0.0725]])
     np.testing.assert_allclose(s, [[0.01, 0.01]])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"elevation must have shape \(n_samples, 11\)"):
         rg.Profiles(x, np.zeros((2, 10)), np.zeros((2, 10)))
+
+
+def test_iso_class_of_a_psd_given_at_another_reference_frequency():
+    psd = rg.ISO8608PSD(gd0=64e-6, n0=0.2)  # G(0.1) = 64e-6 (0.1/0.2)^-2 = 256e-6: class C
+    assert float(psd(0.1)) == pytest.approx(256e-6)
+    assert psd.iso_class() == rg.iso_class_of(float(psd(0.1))) == "C"
+
+
+def test_two_series_terms_are_the_minimum():
+    psd = rg.HondaPSD(a=1e-6, f_min=0.05, f_max=0.1)
+    two = rg.sample(psd, length=3.0, dx=1.0, n_samples=1, seed=0, n_terms=2)
+    assert two.elevation.shape == (1, 4)
+    with pytest.raises(ValueError, match="n_terms must be an integer >= 2"):
+        rg.sample(psd, length=1.0, dx=1.0, n_samples=1, seed=0, n_terms=1)
+
+
+@pytest.mark.parametrize("b", [1.0, 2.0, 2.5])
+def test_variance_closed_form_for_other_exponents(b):
+    psd = rg.HondaPSD(a=2e-6, b=b, f_min=0.05, f_max=3.3)  # b = 1 is the logarithmic case
+    numeric, _ = integrate.quad(lambda v: float(psd(v)), 0.05, 3.3, limit=200)
+    assert psd.variance() == pytest.approx(numeric, rel=1e-8)
+
+
+def test_profile_grid_reaches_the_requested_length():
+    p = rg.sample(rg.honda("good"), length=10.03, dx=0.05, n_samples=1, seed=0)
+    assert p.x[-1] >= 10.03 > p.x[-2]  # the first grid point at or past the length
+    assert p.x.size == 202
+    exact = rg.sample(rg.honda("good"), length=10.0, dx=0.05, n_samples=1, seed=0)
+    assert exact.x.size == 201 and exact.x[-1] == pytest.approx(10.0)
+
+
+def test_user_profile_of_two_points_and_bad_grids():
+    two = rg.Profiles([0.0, 1.0], [0.0, 0.01], [0.01, 0.01])
+    np.testing.assert_allclose(two.at(0.5)[0], [0.005])  # (n_samples,) for a scalar x
+    with pytest.raises(ValueError, match="at least 2 positions"):
+        rg.Profiles([0.0], [0.0], [0.0])
+    with pytest.raises(ValueError, match="1-D array"):
+        rg.Profiles([[0.0, 1.0]], [0.0, 0.01], [0.01, 0.01])
+
+
+def test_psd_guards_at_zero():
+    with pytest.raises(ValueError, match="roughness coefficient a must be > 0"):
+        rg.HondaPSD(a=0.0)
+    with pytest.raises(ValueError, match="n0 must be > 0"):
+        rg.ISO8608PSD(gd0=1e-5, n0=0.0)
+    with pytest.raises(ValueError, match="f_max must be finite"):
+        rg.HondaPSD(a=1e-6, f_min=0.05, f_max=np.inf)
+
+
+def test_profiles_length_indexing_and_smooth():
+    x = 2.0 + np.linspace(0.0, 6.0, 7)
+    elevation = np.arange(21.0).reshape(3, 7) * 1e-3
+    p = rg.Profiles(x, elevation, np.zeros((3, 7)))
+    assert p.length == pytest.approx(6.0)
+    np.testing.assert_array_equal(p[-1].elevation, elevation[2:])
+    np.testing.assert_array_equal(p[-3].elevation, elevation[:1])
+    smooth = rg.Profiles.smooth(10.0, dx=1.0)
+    np.testing.assert_array_equal(smooth.x, np.arange(11.0))
+    assert np.all(smooth.elevation == 0.0) and smooth.n_samples == 1
+    for bad in ("elevation", "slope"):
+        parts = {"elevation": np.zeros(7), "slope": np.zeros(7)}
+        parts[bad][3] = np.nan
+        with pytest.raises(ValueError, match="must be finite"):
+            rg.Profiles(x, parts["elevation"], parts["slope"])
+
+
+def test_cubic_profile_is_interpolated_exactly_up_to_its_ends():
+    """A cubic road is in the Hermite space: elevation, slope and curvature are exact
+    everywhere, the last grid interval and both end points included."""
+    x = np.linspace(1.0, 4.0, 7)
+
+    def road(s):
+        return 1e-3 * (s**3 - 2 * s**2 + 0.5), 1e-3 * (3 * s**2 - 4 * s), 1e-3 * (6 * s - 4)
+
+    r, slope, _ = road(x)
+    p = rg.Profiles(x, r, slope)
+    s = np.r_[1.0, 1.2, 3.6, 3.9, 4.0]
+    e, sl = p.at(s)
+    np.testing.assert_allclose(e[0], road(s)[0], rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(sl[0], road(s)[1], rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(p.curvature(s)[0], road(s)[2], rtol=1e-10, atol=1e-15)
+
+
+@pytest.mark.parametrize("b", [0.0, -1.0, np.nan])
+def test_exponent_guard(b):
+    with pytest.raises(ValueError, match="exponent b must be (> 0|finite)"):
+        rg.HondaPSD(a=1e-6, b=b)
+
+
+@pytest.mark.parametrize("length, dx", [(30.0, 0.05), (5000.0, 0.1), (200.0, 0.01),
+                                        (30.0, 1280 / 16384),  # 64/f_min = 2 N dx exactly
+                                        (30.0, 0.065)])  # 64/f_min/(2 dx) = 1.2 * 8192
+def test_default_n_terms_is_the_smallest_power_of_two(length, dx):
+    psd = rg.honda("good")  # f_min = 0.05: 64 / f_min = 1280 m
+    n = rg.default_n_terms(psd, length, dx)
+    need = max(length, 64 / psd.f_min)
+    assert n & (n - 1) == 0  # a power of two
+    assert 2 * n * dx >= need > n * dx  # period 2 N dx long enough, N/2 would not be
+
+
+def test_iso_class_table_and_bands():
+    levels = np.array(list(rg.ISO8608_CLASSES.values()))
+    np.testing.assert_allclose(levels, 16e-6 * 4.0 ** np.arange(8), rtol=1e-12)  # A .. H
+    bands = list(rg.ISO8608_BANDS.values())
+    for (lower, upper), level in zip(bands, levels, strict=True):
+        assert lower == pytest.approx(level / 2) and upper in (pytest.approx(2 * level), np.inf)
+    for (_, upper), (lower, _) in zip(bands[:-1], bands[1:], strict=True):
+        assert upper == pytest.approx(lower)  # adjacent bands touch
+    assert bands[-1][1] == np.inf
+    for bad in (0.0, -1e-6, np.nan):
+        with pytest.raises(ValueError, match="must be > 0"):
+            rg.iso_class_of(bad)
+
+
+def test_waviness_one_is_allowed():
+    psd = rg.ISO8608PSD(gd0=1e-5, waviness=1.0)
+    assert float(psd(0.2)) == pytest.approx(0.5e-5)
+    with pytest.raises(ValueError, match="waviness must be > 0"):
+        rg.ISO8608PSD(gd0=1e-5, waviness=0.0)
+
+
+def test_band_guard_and_seed_guard():
+    with pytest.raises(ValueError, match="need f_min < f_max"):
+        rg.HondaPSD(a=1e-6, f_min=1.0, f_max=1.0)
+    for seed in (-1, True, 1.5):
+        with pytest.raises(ValueError, match="seed must be a non-negative int"):
+            rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=1, seed=seed)
+
+
+def test_amplitudes_follow_eq_3_for_every_term():
+    psd = rg.honda("good")
+    n_terms, dx = 8, 0.1  # df = 0.625 cycle/m: terms 1..5 inside the band
+    df = 1 / (2 * n_terms * dx)
+    f = np.arange(n_terms) * df
+    expected = np.sqrt(2 * psd(f) * df)
+    np.testing.assert_allclose(rg.amplitudes(psd, n_terms, dx), expected, rtol=1e-14)
+    assert expected[0] == 0.0 and expected[1] > 0.0
+
+
+def test_profiles_first_sample_default_grid_and_nyquist():
+    x = np.linspace(0.0, 2.0, 5)  # dx = 0.5 m
+    p = rg.Profiles(x, np.arange(10.0).reshape(2, 5), np.zeros((2, 5)))
+    np.testing.assert_array_equal(p[0].elevation, p.elevation[:1])
+    np.testing.assert_array_equal(p[1].elevation, p.elevation[1:])
+    assert p.highest_frequency == pytest.approx(1.0)  # f_max unknown: 1/(2 dx)
+    np.testing.assert_array_equal(rg.Profiles.smooth(3.0).x, [0.0, 1.0, 2.0, 3.0])  # dx = 1 m
+
+
+def test_profiles_and_psds_are_frozen():
+    import dataclasses
+
+    p = rg.Profiles.smooth(3.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.f_max = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rg.honda("good").a = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rg.iso8608("C").gd0 = 1.0
+
+
+def test_more_guards_at_their_boundaries():
+    x = np.linspace(0.0, 1.0, 3)
+    with pytest.raises(ValueError, match="f_max must be > 0"):
+        rg.Profiles(x, np.zeros(3), np.zeros(3), f_max=0.0)
+    with pytest.raises(ValueError, match="start must be an integer >= 0"):
+        rg.sample(rg.honda("good"), length=10, dx=0.05, n_samples=1, seed=0, start=-1)
+    with pytest.raises(ValueError, match="waviness must be > 0"):
+        rg.ISO8608PSD(gd0=1e-5, waviness=-1.0)
+
+
+def test_sampling_at_exactly_the_nyquist_spacing():
+    """``dx = 1/(2 f_max)`` is allowed (M = 2N); the top series term is then in the band."""
+    psd = rg.honda("good")
+    dx = 1 / (2 * psd.f_max)
+    fft = rg.sample(psd, length=20, dx=dx, n_samples=2, seed=1)
+    direct = rg.sample(psd, length=20, dx=dx, n_samples=2, seed=1, method="sum")
+    n_terms = rg.default_n_terms(psd, 20, dx)
+    assert rg.amplitudes(psd, n_terms, dx)[-1] > 0
+    # observed 5e-15 of the peak
+    assert np.abs(fft.elevation - direct.elevation).max() < 1e-12 * np.abs(direct.elevation).max()

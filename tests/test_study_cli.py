@@ -16,7 +16,7 @@ def test_paper_constants_are_the_papers():
     assert paper.VEHICLE_II.damping == 3.768e4
     assert paper.VEHICLE_II.stiffness == 3.944e5
     assert paper.TABLE1[("damaged", "I")] == (6.93, 2.42, 5.72)
-    with pytest.raises(ValueError, match="unknown paper pavement"):
+    with pytest.raises(ValueError, match="unknown paper pavement 'ordinary'"):
         paper.pavement("ordinary")
 
 
