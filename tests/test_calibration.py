@@ -95,3 +95,21 @@ def test_presets_are_the_stored_calibration_rounded():
     assert best["f2_hz"] == record["f2_hz"]
     # the record's own claim: every calibrated entry within 10 % of the paper
     assert best["worst_rel_diff"] < 0.10
+
+
+def test_rescaled_result_keeps_the_smooth_daf_and_default_chunks(beam, responses):
+    """Mutation survivors of calibration.py: smooth_daf of result(), the default chunk size,
+    the guards on a and on the targets, and the frozen result."""
+    import dataclasses
+
+    direct = montecarlo.run(beam, VEHICLE, honda("ordinary"), progress=False, **OPTIONS)
+    np.testing.assert_allclose(responses.result(honda("ordinary").a).smooth_daf,
+                               direct.smooth_daf, rtol=1e-12)
+    default = calibration.reference_responses(beam, VEHICLE, honda("ordinary"), **OPTIONS)
+    np.testing.assert_array_equal(default.delta, responses.delta)  # chunking does not matter
+    with pytest.raises(ValueError, match="must be >= 0"):
+        responses.daf(-1e-6)
+    with pytest.raises(ValueError, match="targets must be > 1"):
+        calibration.fit_roughness_level([responses], [[1.0, 1.2]])
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        responses.dt = 1.0
