@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
+from bvi_nb import fitting
 from bvi_nb.fitting import (
     MIN_SAMPLES_MIXTURE,
     DoubleLogNormal,
@@ -480,3 +481,22 @@ def test_result_is_frozen(bimodal_fit):
         bimodal_fit.loglik = 0.0
     with pytest.raises(ValueError, match="read-only"):
         bimodal_fit.mu[0] = 1.0
+
+
+def test_bootstrap_ks_critical_value_is_below_the_tabulated_one():
+    # Lilliefors: with parameters fitted to the same data the critical value is much lower
+    x = fitting.DoubleLogNormal(weight=np.array([0.5, 0.5]), mu=np.log([1.0, 1.3]),
+                                sigma=np.array([0.1, 0.1])).ppf((np.arange(400) + 0.5) / 400)
+    fit = fitting.fit_double_lognormal(x)
+    critical, se = fitting.ks_critical_value(fit, 400, n_bootstrap=20, seed=1)
+    assert 0.5 / np.sqrt(400) < critical < 1.36 / np.sqrt(400)
+    assert 0 < se < 0.5 * critical
+    # the 95 % quantile of the replicates' KS, and a stricter level gives a larger value
+    strict, _ = fitting.ks_critical_value(fit, 400, n_bootstrap=20, seed=1, level=0.01)
+    assert strict >= critical
+    assert fitting.ks_critical_value(fit, 400, n_bootstrap=20, seed=1) == (critical, se)
+    for bad, match in ((dict(n_bootstrap=5), "n_bootstrap"),
+                       (dict(n_bootstrap=10.5), "n_bootstrap"),
+                       (dict(level=0.0), "level"), (dict(level=0.5), "level")):
+        with pytest.raises(ValueError, match=match):
+            fitting.ks_critical_value(fit, 400, **bad)

@@ -135,16 +135,6 @@ def test_verdict_uses_two_standard_errors(statistic, se, expected):
     assert reproduction.verdict(statistic, 1.0, se) == expected
 
 
-def test_bootstrap_ks_critical_value_is_below_the_tabulated_one():
-    # Lilliefors: with parameters fitted to the same data the critical value is much lower
-    fit = fitting.fit_double_lognormal(quantile_samples(mixture(1.0, 1.3, sigma=0.1), 400))
-    critical, se = fitting.ks_critical_value(fit, 400, n_bootstrap=20, seed=1)
-    assert 0.5 / np.sqrt(400) < critical < 1.36 / np.sqrt(400)
-    assert 0 < se < 0.5 * critical
-    with pytest.raises(ValueError, match="n_bootstrap"):
-        fitting.ks_critical_value(fit, 400, n_bootstrap=5)
-
-
 def test_reduced_calibration_finds_the_preset():
     """50 samples, 40 modes: the levels at the calibrated f2 within 20 % of the preset.
 
