@@ -42,7 +42,7 @@ import numpy as np
 
 from . import __version__, validation
 from .roughness import _check_psd, sample, sample_tracks
-from .simulate import TensileContactWarning, _placements, _rear_start, crossing, default_dt
+from .simulate import TensileContactWarning, _placements, crossing, default_dt, path_length
 from .vehicles import MULTI_DOF, Placement
 
 __all__ = ["MonteCarloResult", "run", "load", "describe", "fingerprint", "StaleCheckpointError",
@@ -357,7 +357,6 @@ def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, ap
                         approach=approach)
     if isinstance(vehicle, Placement):
         vehicle = [vehicle]
-    rear = _rear_start(_placements(vehicle, lane_y, bridge), 0.0)
     crossing_kwargs = dict(speed=float(speed), lane_y=lane_y, dt=float(dt), n_modes=n_modes,
                            nodes=None if nodes is None else [int(k) for k in nodes],
                            points=None if points is None else [tuple(map(float, p))
@@ -366,7 +365,8 @@ def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, ap
     if contact != "linear":
         crossing_kwargs["contact"] = contact
     smooth = crossing(bridge, vehicle, **crossing_kwargs)
-    return vehicle, crossing_kwargs, bridge.length + approach - rear, smooth
+    return (vehicle, crossing_kwargs,
+            path_length(bridge, vehicle, lane_y=lane_y, approach=approach), smooth)
 
 
 def _chunk_tasks(bridge, vehicle, psd, *, first, n_samples, chunk_size, seed, path_length,

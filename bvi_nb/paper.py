@@ -471,7 +471,8 @@ def calibrate(
     f_mode2 = float(base.frequencies(2)[1])
 
     def fit(f2):
-        model = _paper_bridge(damping=f2) if f2 is not None else _paper_bridge(damping="literal")
+        # one deck for every damping: with_damping shares its modes (no reassembly, no eigh)
+        model = with_damping(base, "literal" if f2 is None else f2)
         cal = calibrate_pavements(n_samples=n_samples, seed=seed, n_modes=n_modes, dt=dt,
                                   executor=executor, bridge=model)
         objective = float(sum(np.sum(r**2) for r in cal.residuals.values()))

@@ -80,7 +80,8 @@ from .vehicles import (
     RigidVehicle,
 )
 
-__all__ = ["Crossing", "TensileContactWarning", "crossing", "default_dt", "static_response",
+__all__ = ["Crossing", "TensileContactWarning", "crossing", "default_dt", "path_length",
+           "static_response",
            "CONTACT_MODELS", "NEWMARK_BETA", "NEWMARK_GAMMA"]
 
 NEWMARK_BETA = 0.25
@@ -383,6 +384,17 @@ def static_response(bridge, placements: Sequence[Placement], positions: np.ndarr
     return static
 
 
+def path_length(bridge, vehicle, *, lane_y: float | None = None,
+                approach: float = 0.0) -> float:
+    """Length of road [m] a crossing reads: from the rearmost wheel's start to ``x = L``.
+
+    ``bridge.length + approach - (rearmost wheel's entry offset)``; a roughness profile must
+    be at least this long (:func:`crossing` reads it from ``profile.x[0]``).
+    """
+    rear = _rear_start(_placements(vehicle, lane_y, bridge), approach)
+    return float(bridge.length - rear)
+
+
 def _snap(x: np.ndarray, length: float) -> np.ndarray:
     """Snap rounding noise so a wheel due at ``x = L`` is exactly there."""
     x = np.array(x, dtype=float)
@@ -524,6 +536,15 @@ def _dot_rows(x: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.einsum("ij,j->i", x, v)
 
 
+def _combine(weights: np.ndarray, columns: list[np.ndarray]) -> np.ndarray:
+    """``sum_c weights[c] * columns[c]`` for per-sample columns, summed left to right (no
+    BLAS: a sample's rounding does not depend on its batch)."""
+    out = weights[0] * columns[0]
+    for c in range(1, len(columns)):
+        out = out + weights[c] * columns[c]
+    return out
+
+
 class _LowRank:
     """A matrix ``diag(d) + sum_k u_k v_k^T`` applied to / solved for row-batched vectors.
 
@@ -582,9 +603,7 @@ class _LowRank:
             w = [self._coef(y, v) for v in self.v]
             out = y
             for a in range(r):
-                coef = cap_inv[a, 0] * w[0]
-                for c in range(1, r):
-                    coef = coef + cap_inv[a, c] * w[c]
+                coef = _combine(cap_inv[a], w)
                 index, vec = du_terms[a]
                 if index is not None:
                     out[:, index] -= vec * coef
@@ -622,10 +641,7 @@ class _LowRank:
             w = [self._coef(y, v) for v in self.v]
             out = y
             for a in range(r):
-                coef = cap_inv[a, 0] * w[0]
-                for c in range(1, r):
-                    coef = coef + cap_inv[a, c] * w[c]
-                out -= coef[:, None] * du[a]
+                out -= _combine(cap_inv[a], w)[:, None] * du[a]
             return out
 
         return solve

@@ -357,10 +357,9 @@ class Explorer:
             res = simulate.crossing(self.bridge, veh, **kwargs)
             return res, res.daf()[0], res.daf()[0]
         # as montecarlo.run: profile sample 0 of the seed over the path, dt for the PSD cut-off
-        # the road under the rearmost wheel from its start (multi-axle vehicles start behind)
-        rear = simulate._rear_start(simulate._placements(veh, s["lane_y"], self.bridge), 0.0)
-        rough = roughness.sample(psd, length=self.bridge.length - rear, dx=self.dx,
-                                 n_samples=1, seed=s["seed"])
+        # the road from the rearmost wheel's start (multi-axle vehicles start behind x = 0)
+        length = simulate.path_length(self.bridge, veh, lane_y=s["lane_y"])
+        rough = roughness.sample(psd, length=length, dx=self.dx, n_samples=1, seed=s["seed"])
         both = roughness.Profiles(
             rough.x, np.vstack([np.zeros_like(rough.elevation), rough.elevation]),
             np.vstack([np.zeros_like(rough.slope), rough.slope]), f_max=rough.f_max)
