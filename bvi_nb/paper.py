@@ -223,8 +223,6 @@ def deck(
     )
 
 
-_undamped_bridge = deck
-
 
 _paper_bridge = bridge  # for functions whose ``bridge`` argument shadows the name
 
