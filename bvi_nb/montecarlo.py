@@ -40,9 +40,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, validation
+from . import __version__, march, validation
+from .coupling import placements as _placements
 from .roughness import _check_psd, sample, sample_tracks
-from .simulate import TensileContactWarning, _placements, crossing, default_dt, path_length
+from .simulate import TensileContactWarning, crossing, default_dt, path_length
 from .vehicles import MULTI_DOF, Placement
 
 __all__ = ["MonteCarloResult", "run", "load", "describe", "fingerprint", "StaleCheckpointError",
@@ -342,10 +343,11 @@ class _Task:
     crossing_kwargs: dict
     coherence: object = None
     track: float | None = None
+    serial: bool = False  # march on the worker's own thread (an executor's worker)
 
 
 def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, approach,
-          contact="linear"):
+          contact="linear", backend="auto"):
     """Set-up shared by every chunk: time step, crossing arguments, path length, smooth run.
 
     Returns ``(vehicle, crossing_kwargs, path_length, smooth)``; ``dt`` defaults to
@@ -361,7 +363,7 @@ def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, ap
                            nodes=None if nodes is None else [int(k) for k in nodes],
                            points=None if points is None else [tuple(map(float, p))
                                                                 for p in points],
-                           approach=float(approach))
+                           approach=float(approach), backend=march.resolve_backend(backend))
     if contact != "linear":
         crossing_kwargs["contact"] = contact
     smooth = crossing(bridge, vehicle, **crossing_kwargs)
@@ -370,10 +372,12 @@ def _plan(bridge, vehicle, psd, *, speed, lane_y, nodes, points, dt, n_modes, ap
 
 
 def _chunk_tasks(bridge, vehicle, psd, *, first, n_samples, chunk_size, seed, path_length,
-                 dx, n_terms, crossing_kwargs, coherence=None, track=None) -> list[_Task]:
+                 dx, n_terms, crossing_kwargs, coherence=None, track=None,
+                 serial=False) -> list[_Task]:
     """Chunks ``first .. n_samples-1`` of ``chunk_size`` samples (the last may be shorter)."""
     return [_Task(bridge, vehicle, psd, s, min(chunk_size, n_samples - s), int(seed),
-                  float(path_length), float(dx), n_terms, crossing_kwargs, coherence, track)
+                  float(path_length), float(dx), n_terms, crossing_kwargs, coherence, track,
+                  serial)
             for s in range(first, n_samples, chunk_size)]
 
 
@@ -388,7 +392,8 @@ def _run_chunk(task: _Task) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
                                  **kwargs)
     # a tensile tyre is reported once by the caller (``run``), not from inside a worker
     # whose stderr may or may not reach the user
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), (march.serial() if task.serial
+                                     else contextlib.nullcontext()):
         warnings.simplefilter("ignore", TensileContactWarning)
         res = crossing(task.bridge, task.vehicle, profile=profiles, **task.crossing_kwargs)
     return task.start, res.displacement, res.daf(), res.lift_off
@@ -466,6 +471,7 @@ def run(
     checkpoint: str | os.PathLike | None = None,
     contact: str = "linear",
     coherence=None,
+    backend: str = "auto",
 ) -> MonteCarloResult:
     """Monte Carlo of a crossing over ``n_samples`` random roughness profiles.
 
@@ -511,12 +517,18 @@ def run(
         tracks by :func:`bvi_nb.roughness.sample_tracks` with this coherence, for the
         widest wheel track of the vehicles (the left track is the same profile as with
         ``None``).
+    backend : {"auto", "numpy", "compiled"}
+        The march, as for :func:`bvi_nb.simulate.crossing` (recorded in ``inputs``: a
+        checkpoint resumes only with the same backend). In this process the compiled
+        march spreads each chunk over numba's threads; in an executor's workers it runs
+        one thread per worker.
 
     Returns
     -------
     MonteCarloResult
     """
     n_samples = validation.count("n_samples", n_samples)
+    backend = march.resolve_backend(backend)
     chunk_size = min(n_samples, 500) if chunk_size is None else validation.count(
         "chunk_size", chunk_size)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
@@ -533,7 +545,7 @@ def run(
                        lane_y=lane_y, nodes=nodes, points=points, dt=dt, n_modes=n_modes,
                        chunk_size=chunk_size, executor=pool, progress=progress,
                        approach=approach, dx=dx, n_terms=n_terms, checkpoint=checkpoint,
-                       contact=contact, coherence=coherence)
+                       contact=contact, coherence=coherence, backend=backend)
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise ValueError(f"executor must be a concurrent.futures.Executor, 'processes', "
                          f"'none' or None, got {executor!r}")
@@ -544,7 +556,7 @@ def run(
             raise ValueError("coherence needs a vehicle with a wheel track (Axle(track=...))")
     vehicle, crossing_kwargs, path_length, smooth = _plan(
         bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=points, dt=dt,
-        n_modes=n_modes, approach=approach, contact=contact)
+        n_modes=n_modes, approach=approach, contact=contact, backend=backend)
     inputs = {
         "bridge": describe(bridge),
         "vehicle": describe(vehicle),
@@ -561,6 +573,7 @@ def run(
         "dx": float(dx),
         "n_terms": n_terms,
         "contact": contact,
+        "backend": crossing_kwargs["backend"],
         "coherence": coherence if coherence is None or isinstance(coherence, str)
         else repr(coherence),
         "bvi_nb_version": __version__,
@@ -582,7 +595,7 @@ def run(
     tasks = _chunk_tasks(bridge, vehicle, psd, first=done, n_samples=n_samples,
                          chunk_size=chunk_size, seed=seed, path_length=path_length, dx=dx,
                          n_terms=n_terms, crossing_kwargs=crossing_kwargs,
-                         coherence=coherence, track=track)
+                         coherence=coherence, track=track, serial=executor is not None)
     bar = _progress_bar(n_samples, progress, "Monte Carlo")
     if bar is not None and done:
         bar.update(done)
