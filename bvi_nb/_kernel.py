@@ -19,7 +19,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .march import FORCE, MASS, SPRING, CoupledSystem, History
+from .march import FORCE, MASS, SPRING, CoupledSystem, History, invert_small
 from .vehicles import GRAVITY
 
 #: Samples per SIMD block.
@@ -155,32 +155,7 @@ def _solve(s, rhs, out, t, corr, tmp, bridge, n_q, rows, kind, coupling, ranked,
         _apply(s, out, corr, -1.0, n_q, rows, kind, ranked, inv_d, vehicle_coupling, bridge)
 
 
-@nb.njit(**_OPTIONS)
-def _invert(matrix):
-    """Inverse of a small matrix by Gauss-Jordan elimination with partial pivoting."""
-    n = matrix.shape[0]
-    work = matrix.copy()
-    inv = np.eye(n)
-    for col in range(n):
-        pivot = col
-        for i in range(col + 1, n):
-            if abs(work[i, col]) > abs(work[pivot, col]):
-                pivot = i
-        if pivot != col:
-            for j in range(n):
-                work[col, j], work[pivot, j] = work[pivot, j], work[col, j]
-                inv[col, j], inv[pivot, j] = inv[pivot, j], inv[col, j]
-        scale = 1.0 / work[col, col]
-        for j in range(n):
-            work[col, j] *= scale
-            inv[col, j] *= scale
-        for i in range(n):
-            if i != col and work[i, col] != 0.0:
-                f = work[i, col]
-                for j in range(n):
-                    work[i, j] -= f * work[col, j]
-                    inv[i, j] -= f * inv[col, j]
-    return inv
+_invert = nb.njit(**_OPTIONS)(invert_small)
 
 
 @nb.njit(**_OPTIONS)

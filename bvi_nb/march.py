@@ -59,14 +59,13 @@ two agree to rounding (``tests/test_march.py``: 1e-12 of each output's peak). ``
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import threading
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = ["BACKENDS", "FORCE", "MASS", "SPRING", "CoupledSystem", "History", "dot_rows",
-           "march", "matvec_rows", "numba_available", "resolve_backend", "serial",
+           "invert_small", "march", "matvec_rows", "numba_available", "resolve_backend", "serial",
            "step_operators"]
 
 #: Contact kinds.
@@ -85,6 +84,37 @@ def matvec_rows(matrix: np.ndarray, x: np.ndarray) -> np.ndarray:
     for i in range(matrix.shape[0]):
         out[:, i] = dot_rows(x, matrix[i])
     return out
+
+
+def invert_small(matrix: np.ndarray) -> np.ndarray:
+    """Inverse of a small matrix by Gauss-Jordan elimination with partial pivoting.
+
+    Plain loops, so the compiled kernel (which compiles this very function) and the numpy
+    march invert the lift-off matrices with the same arithmetic.
+    """
+    n = matrix.shape[0]
+    work = matrix.copy()
+    inv = np.eye(n)
+    for col in range(n):
+        pivot = col
+        for i in range(col + 1, n):
+            if abs(work[i, col]) > abs(work[pivot, col]):
+                pivot = i
+        if pivot != col:
+            for j in range(n):
+                work[col, j], work[pivot, j] = work[pivot, j], work[col, j]
+                inv[col, j], inv[pivot, j] = inv[pivot, j], inv[col, j]
+        scale = 1.0 / work[col, col]
+        for j in range(n):
+            work[col, j] *= scale
+            inv[col, j] *= scale
+        for i in range(n):
+            if i != col and work[i, col] != 0.0:
+                f = work[i, col]
+                for j in range(n):
+                    work[i, j] -= f * work[col, j]
+                    inv[i, j] -= f * inv[col, j]
+    return inv
 
 
 _LOCAL = threading.local()
@@ -106,8 +136,12 @@ def serial():
 
 
 def numba_available() -> bool:
-    """Whether numba can be imported (the ``bvi-nb[fast]`` extra)."""
-    return importlib.util.find_spec("numba") is not None
+    """Whether numba imports (the ``bvi-nb[fast]`` extra)."""
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def resolve_backend(backend: str) -> str:
