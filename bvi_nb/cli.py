@@ -79,6 +79,11 @@ def _check_paper_options(args: argparse.Namespace) -> None:
         except ImportError:
             raise _InputError("--executor dask-local needs dask.distributed: "
                               "python -m pip install -e \".[parallel]\"") from None
+    if args.backend == "compiled":
+        from .march import numba_available
+        if not numba_available():
+            raise _InputError("--backend compiled needs numba: python -m pip install -e "
+                              "\".[fast]\" (or --backend numpy / auto)")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise _InputError(f"--out {out} exists and is not a folder")
@@ -206,7 +211,7 @@ def _run_cases(args, bridge, presets: dict, work: Path) -> dict:
             options = dict(n_samples=args.samples, seed=args.seed, n_modes=args.n_modes,
                            chunk_size=chunk, executor=executor, progress=not args.quiet,
                            bridge=bridge, checkpoint=checkpoint, preset=presets[pavement],
-                           contact=args.contact)
+                           contact=args.contact, backend=args.backend)
             try:
                 res = study.run_case(pavement, vehicle, **options)
             except StaleCheckpointError as err:
@@ -315,6 +320,7 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
         "first_frequency_hz": float(bridge.frequencies(1)[0]),
         "preset": args.preset,
         "contact": args.contact,
+        "backend": next(iter(results.values())).inputs["backend"],
         "bridge": describe(bridge),
         "span_m": float(bridge.length),
         "samples": args.samples,
@@ -446,6 +452,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="samples per batched time march (default: spread over workers)")
     p.add_argument("--n-modes", type=int, default=None,
                    help="bridge modes retained (default: all, the full FE model)")
+    p.add_argument("--backend", choices=("auto", "numpy", "compiled"), default="auto",
+                   help="time march: 'compiled' (numba, pip install 'bvi-nb[fast]'), 'numpy' "
+                        "(the reference) or 'auto' (compiled when numba is installed); the "
+                        "results agree to rounding")
     p.add_argument("--contact", choices=("linear", "unilateral"), default="linear",
                    help="tyre contact: 'linear' (default, the paper's model; a tyre may pull "
                         "the deck down) or 'unilateral' (wheels lift off and land again)")

@@ -53,6 +53,7 @@ def run_case(
     checkpoint: str | os.PathLike | None = None,
     preset: str | None = None,
     contact: str = "linear",
+    backend: str = "auto",
 ) -> montecarlo.MonteCarloResult:
     """One case of the study.
 
@@ -74,6 +75,8 @@ def run_case(
     contact : {"linear", "unilateral"}
         Tyre contact (:func:`bvi_nb.simulate.crossing`): the paper's linear model, or wheels
         that lift off instead of pulling the deck down.
+    backend : {"auto", "numpy", "compiled"}
+        The march (:func:`bvi_nb.simulate.crossing`); the results agree to rounding.
     """
     if vehicle not in paper.VEHICLES:
         raise ValueError(f"unknown vehicle {vehicle!r}; choose one of {list(paper.VEHICLES)}")
@@ -86,6 +89,7 @@ def run_case(
         n_samples=n_samples, seed=seed, speed=paper.SPEED, lane_y=paper.LANE_Y,
         nodes=paper.OUTPUT_NODES, dt=dt, n_modes=n_modes, chunk_size=chunk_size,
         executor=executor, progress=progress, checkpoint=checkpoint, contact=contact,
+        backend=backend,
     )
 
 

@@ -44,7 +44,7 @@ import numpy as np
 from IPython.display import Image, display
 from matplotlib.figure import Figure
 
-from . import fitting, montecarlo, paper, plots, roughness, simulate, sweep
+from . import fitting, march, montecarlo, paper, plots, roughness, simulate, sweep
 from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, hs20_truck, two_axle_truck
 
 __all__ = ["Explorer", "PAVEMENT_OPTIONS", "VEHICLE_OPTIONS", "pavement_psd"]
@@ -106,6 +106,9 @@ class Explorer:
         Compute the first crossing on construction.
     dpi : float
         Resolution of the PNG figures shown.
+    backend : {"auto", "numpy", "compiled"}
+        The march of every crossing and Monte Carlo run (:func:`bvi_nb.simulate.crossing`);
+        with the compiled one the speed slider redraws while it is dragged.
 
     Attributes
     ----------
@@ -134,13 +137,14 @@ class Explorer:
 
     def __init__(self, bridge=None, *, n_modes: int = 40, nodes=paper.OUTPUT_NODES,
                  dx: float = 0.05, progress: bool = True, auto_update: bool = True,
-                 dpi: float = 80.0):
+                 dpi: float = 80.0, backend: str = "auto"):
         self.bridge = paper.bridge() if bridge is None else bridge
         self.n_modes = min(int(n_modes), self.bridge.n_dof)
         self.nodes = tuple(int(k) for k in nodes)
         self.dx = float(dx)
         self.progress = bool(progress)
         self.dpi = float(dpi)
+        self.backend = march.resolve_backend(backend)
         self.last_crossing = None
         self.last_daf = None
         self.last_smooth_daf = None
@@ -176,7 +180,7 @@ class Explorer:
                                            ("lift-off", "unilateral")], value="linear",
                                   description="tyre contact", style=wide, layout=lay),
             "speed": W.FloatSlider(value=paper.SPEED, min=1.0, max=40.0, step=0.5,
-                                   description="speed [m/s]", continuous_update=False,
+                                   description="speed [m/s]", continuous_update=True,
                                    style=wide, layout=lay),
             "lane_y": W.FloatSlider(value=min(paper.LANE_Y, width) if width else 0.0,
                                     min=0.0, max=width, step=0.05, readout_format=".3f",
@@ -352,7 +356,8 @@ class Explorer:
         psd = self.psd(s)
         self.bridge.check_lane(0.0 if s["lane_y"] is None else s["lane_y"])
         kwargs = dict(speed=s["speed"], lane_y=s["lane_y"], n_modes=self.n_modes,
-                      nodes=self.nodes, contact=s.get("contact", "linear"))
+                      nodes=self.nodes, contact=s.get("contact", "linear"),
+                      backend=self.backend)
         if psd is None:
             res = simulate.crossing(self.bridge, veh, **kwargs)
             return res, res.daf()[0], res.daf()[0]
@@ -421,7 +426,7 @@ class Explorer:
     def _show(self, out: W.Output, fig: Figure) -> None:
         """Render ``fig`` to PNG and show it in ``out`` (works with any matplotlib backend)."""
         buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=self.dpi)
+        fig.savefig(buf, format="png", dpi=self.dpi, pil_kwargs={"compress_level": 1})
         with out:
             out.clear_output(wait=True)
             display(Image(data=buf.getvalue(), format="png"))
@@ -433,7 +438,7 @@ class Explorer:
         n = s["n_samples"]
         return dict(n_samples=n, seed=s["seed"], speed=s["speed"], lane_y=s["lane_y"],
                     nodes=self.nodes, n_modes=self.n_modes, dx=self.dx,
-                    contact=s.get("contact", "linear"),
+                    contact=s.get("contact", "linear"), backend=self.backend,
                     # about 10 progress steps; results do not depend on the chunk size
                     chunk_size=max(25, -(-n // 10)))
 
@@ -471,7 +476,8 @@ class Explorer:
                               f"n = {res.n_samples}, seed {s['seed']}: mean DAF "
                               f"{means}; smooth "
                               + " / ".join(f"{d:.3f}" for d in res.smooth_daf) + note)
-        fig = Figure(figsize=(12, 3.4), layout="constrained")
+        fig = Figure(figsize=(12, 3.4))  # fixed margins: constrained layout costs 0.3 s here
+        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.85, wspace=0.2)
         axes = fig.subplots(1, res.daf.shape[1], squeeze=False)
         plots.plot_daf_histograms({label: res}, {(label, o): f for o, f in fits.items()},
                                   axes=axes, bins=min(40, max(5, res.n_samples // 5)))

@@ -154,3 +154,17 @@ def test_moving_mass_and_oscillator_on_two_lanes(deck):
     assert np.abs(res.displacement[0] - expected).max() < 1e-10 * peak
     assert np.abs(res.vehicle_displacement[0, :, 1] - vehicle_u[:, 0]).max() < 1e-10 * np.abs(
         vehicle_u).max()
+
+
+def test_oscillator_ahead_of_a_mass_and_another_oscillator(deck):
+    # the pre-refactor march got this order wrong (0.3 % here, up to 33 % on the paper
+    # deck): an oscillator as the first vehicle with a moving mass or oscillator behind it
+    placements = [(Oscillator(1.5e3, 4e3, 2e5), 0.8, 0.0), (MovingMass(3e3), 2.3, -2.5),
+                  (Oscillator(8e2, 2e3, 1.2e5), 1.6, -4.0)]
+    res, expected, vehicle_u = _compare(deck, placements, [(LENGTH / 2, 2.3), (LENGTH / 2, 0.8)],
+                                        speed=14.0)
+    peak = np.abs(expected).max()
+    assert np.abs(res.displacement[0] - expected).max() < 1e-10 * peak
+    for j, i in enumerate((0, 2)):
+        assert np.abs(res.vehicle_displacement[0, :, i] - vehicle_u[:, j]).max() < 1e-10 * (
+            np.abs(vehicle_u[:, j]).max())
