@@ -1,16 +1,25 @@
-"""Time the coupled solver: full FE vs modal model, one sample at a time vs batched.
+"""The coupled march, numpy reference against the compiled kernel, side by side.
 
-The paper's bridge (``bvi_nb.paper.bridge()``) with Vehicle I at 10 m/s on the lane
-y = 3.201 m over "damaged" roughness, outputs at nodes 10, 38 and 59, default time step.
-For each bridge model (``n_modes=None`` = full FE, and a modal model) it times
+On the paper's bridge (``bvi_nb.paper.bridge()``) with Vehicle I at 10 m/s on lane
+y = 3.201 m over "damaged" roughness, outputs at nodes 10, 38 and 59, default time step,
+this prints for both backends (``backend="numpy"`` and ``"compiled"``):
 
-* batch 1: a loop of ``--loop`` single-sample crossings (time per crossing = per sample);
-* batch N: one crossing carrying ``--batch`` samples (time per sample = total / N);
+1. one crossing (one rough sample, 40 modes): wall time of ``simulate.crossing``, best of
+   ``--repeat``; and the cost of the first compiled call in a fresh process (numba loading
+   its cached machine code; the very first compilation on a machine is reported too if it
+   happens during this run);
+2. a batch of ``--batch`` samples (default 1000) in one crossing, 40 modes and the full FE
+   model: time per sample, on one thread and, for the kernel, on numba's threads;
+3. the paper study (``study.run_study``: 4 cases x ``--samples`` samples, default 1000)
+   with 2 workers: the numpy march in a 2-process pool, the kernel in a 2-process pool and
+   on 2 numba threads in one process (march time: the four Monte Carlo runs, no figures);
+4. the arithmetic: flops per step and sample of the kernel for this case, counted from its
+   loops, the achieved Gflop/s, and the floor: that flop count at the rate the kernel's own
+   inner product reaches on in-cache data (measured here), i.e. the time the march would
+   take if every operation ran like its fastest loop.
 
-and prints the per-sample speed-up of batching. Profiles are generated, and the bridge's
-eigenproblem solved, before timing (a warm-up crossing per model). Timings are wall-clock
-(``time.perf_counter``), the best of ``--repeat`` repetitions with the models interleaved
-(the machine may be shared); pin the BLAS threads for comparable numbers::
+Timings are wall-clock (``time.perf_counter``) unless marked CPU; the machine may be shared,
+so compare within one run. Pin the BLAS threads::
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_solver.py [--quick]
 
@@ -22,96 +31,199 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import subprocess
+import sys
 import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from bvi_nb import paper, roughness, simulate
+from bvi_nb import paper, roughness, simulate, study
 
 
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true",
-                        help="small configuration: --loop 5 --batch 100")
-    parser.add_argument("--loop", type=int, default=None,
-                        help="single-sample crossings timed for batch 1 (default 20)")
-    parser.add_argument("--batch", type=int, default=None,
-                        help="samples in the batched crossing (default 1000)")
-    parser.add_argument("--modes", type=int, default=40,
-                        help="modes of the modal model (default 40)")
-    parser.add_argument("--repeat", type=int, default=3,
-                        help="repetitions; the best (smallest) time of each is reported "
-                             "(default 3)")
-    parser.add_argument("--pavement", default="damaged", choices=paper.PAVEMENTS)
+                        help="small configuration: --batch 200 --samples 200 --repeat 2")
+    parser.add_argument("--batch", type=int, default=None, help="samples per batch (1000)")
+    parser.add_argument("--samples", type=int, default=None,
+                        help="samples per case of the study (1000)")
+    parser.add_argument("--modes", type=int, default=40, help="modes of the modal model")
+    parser.add_argument("--repeat", type=int, default=None, help="repetitions, best taken (3)")
     parser.add_argument("--seed", type=int, default=paper.SEED)
     args = parser.parse_args(argv)
-    if args.loop is None:
-        args.loop = 5 if args.quick else 20
-    if args.batch is None:
-        args.batch = 100 if args.quick else 1000
-    if min(args.loop, args.batch, args.repeat) < 1:
-        parser.error("--loop, --batch and --repeat must be >= 1")
+    args.batch = args.batch or (200 if args.quick else 1000)
+    args.samples = args.samples or (200 if args.quick else 1000)
+    args.repeat = args.repeat or (2 if args.quick else 3)
     return args
+
+
+def best_of(repeat: int, func) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        func()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def kernel_flops(n_q: int, n_y: int, n_out: int) -> int:
+    """Flops per step and sample of the kernel for one tyre contact on the deck (an
+    oscillator or quarter car), counted loop by loop (a multiply or an add is one flop)."""
+    n_z = n_q + n_y
+    state = 10 * n_z                                   # za, zc
+    rhs = 2 * n_q + n_y * (4 * n_y + 1)                # bridge, vehicle rows
+    contact = 2 * n_y + 2 * n_q + 8 + 3 * n_y + 3 * n_q  # dots, tyre terms, two axpys
+    solve = (n_q + 2 * n_y * n_y + 4 * n_q + 2 * n_y + 7 + 2  # D^-1, dots with N, N_x
+             + 3 * n_q + 3 * n_y + 3 * n_q)                # Woodbury correction
+    update = 10 * n_z                                  # Newmark
+    record = 2 * n_q * n_out + 2 * n_q + 4 * n_y + 4 * n_q + 12
+    return state + rhs + contact + solve + update + record
+
+
+def inner_product_rate() -> float:
+    """Flops per second of the kernel's inner product on in-cache data (its fastest loop)."""
+    from bvi_nb import _kernel
+
+    x = np.random.default_rng(0).standard_normal((41, _kernel.LANES))
+    v = np.random.default_rng(1).standard_normal(40)
+    acc = np.zeros(_kernel.LANES)
+    _kernel._dot(x, 0, v, acc)
+    n = 200_000
+    t0 = time.perf_counter()
+    for _ in range(n // 1000):
+        _repeat_dot(x, v, acc, 1000)
+    seconds = time.perf_counter() - t0
+    return 2.0 * x.shape[1] * v.size * n / seconds
+
+
+def _repeat_dot(x, v, acc, n):
+    return _REPEAT(x, v, acc, n)
+
+
+def _make_repeat():
+    import numba
+
+    from bvi_nb import _kernel
+
+    @numba.njit(cache=False)
+    def repeat(x, v, acc, n):
+        total = 0.0
+        for _ in range(n):
+            _kernel._dot(x, 0, v, acc)
+            total += acc[0]
+        return total
+
+    return repeat
+
+
+def first_call_seconds() -> float:
+    """Wall time of the first compiled crossing in a fresh Python process (cache load)."""
+    code = ("import time, warnings; warnings.simplefilter('ignore');"
+            "from bvi_nb import paper, simulate; b = paper.bridge();"
+            "t0 = time.perf_counter();"
+            "simulate.crossing(b, paper.VEHICLE_I, speed=10.0, n_modes=40, backend='compiled');"
+            "print(time.perf_counter() - t0)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True)
+    return float(done.stdout.strip().splitlines()[-1])
+
+
+def crossing_row(bridge, profiles, n_modes, backend, repeat, n_samples) -> float:
+    kw = dict(speed=paper.SPEED, lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES,
+              n_modes=n_modes, backend=backend)
+    sample = profiles[:n_samples] if n_samples > 1 else profiles[0]
+    simulate.crossing(bridge, paper.VEHICLE_I, profile=profiles[:2], **kw)  # warm up
+    return best_of(repeat, lambda: simulate.crossing(bridge, paper.VEHICLE_I, profile=sample,
+                                                     **kw))
+
+
+def study_seconds(n_samples, n_modes, backend, executor) -> float:
+    t0 = time.perf_counter()
+    study.run_study(n_samples=n_samples, n_modes=n_modes, backend=backend, executor=executor,
+                    progress=False,
+                    chunk_size=None if executor is None else -(-n_samples // 4))
+    return time.perf_counter() - t0
 
 
 def main(argv=None) -> None:
     args = parse_args(argv)
+    warnings.simplefilter("ignore")
+    global _REPEAT
     bridge = paper.bridge()
-    vehicle = paper.VEHICLE_I
-    n_profiles = max(args.loop, args.batch)
-    profiles = roughness.sample(paper.pavement(args.pavement), length=bridge.length, dx=0.05,
-                                n_samples=n_profiles, seed=args.seed)
-    dt = simulate.default_dt(bridge, vehicle, speed=paper.SPEED, lane_y=paper.LANE_Y,
-                             f_road=profiles.f_max)
-    kwargs = dict(speed=paper.SPEED, lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES, dt=dt)
-    n_steps = simulate.crossing(bridge, vehicle, profile=profiles[0], **kwargs).t.size
+    profiles = roughness.sample(paper.pavement("damaged"), length=bridge.length, dx=0.05,
+                                n_samples=args.batch, seed=args.seed)
+    one = simulate.crossing(bridge, paper.VEHICLE_I, profile=profiles[0], speed=paper.SPEED,
+                            lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES, n_modes=args.modes,
+                            backend="numpy")
+    nt = one.t.size
+    import numba
 
-    threads = {k: os.environ.get(k, "unset") for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
-    print(f"bvi_nb solver benchmark ({'quick' if args.quick else 'full'} configuration)")
-    print(f"  paper bridge: {bridge.n_dof} dofs, span {bridge.length:.3f} m; Vehicle I, "
-          f"{paper.SPEED:g} m/s, {args.pavement} pavement (seed {args.seed})")
-    print(f"  dt = {1e3 * dt:.4f} ms, {n_steps} steps per crossing")
-    print(f"  batch 1 = loop of {args.loop} crossings, batch {args.batch} = one crossing; "
-          f"best of {args.repeat}")
-    print(f"  python {platform.python_version()}, numpy {np.__version__}, "
-          + ", ".join(f"{k}={v}" for k, v in threads.items()))
+    t0 = time.perf_counter()  # imports the kernel module, compiles it if the cache is empty
+    simulate.crossing(bridge, paper.VEHICLE_I, profile=profiles[:2], speed=paper.SPEED,
+                      n_modes=args.modes, backend="compiled")
+    compile_seconds = time.perf_counter() - t0
+    _REPEAT = _make_repeat()
 
-    models = {"full FE": None, f"modal ({args.modes})": args.modes}
-    for n_modes in models.values():  # warm-up: eigenproblem, imports, caches
-        simulate.crossing(bridge, vehicle, profile=profiles[0], n_modes=n_modes, **kwargs)
-    best = {label: [np.inf, np.inf] for label in models}
-    batch = profiles[:args.batch]
-    for _ in range(args.repeat):  # models interleaved so they see the same machine load
-        for label, n_modes in models.items():
-            t0 = time.perf_counter()
-            for k in range(args.loop):
-                simulate.crossing(bridge, vehicle, profile=profiles[k], n_modes=n_modes,
-                                  **kwargs)
-            single = (time.perf_counter() - t0) / args.loop
-            t0 = time.perf_counter()
-            simulate.crossing(bridge, vehicle, profile=batch, n_modes=n_modes, **kwargs)
-            batched = time.perf_counter() - t0
-            best[label] = [min(best[label][0], single), min(best[label][1], batched)]
-    rows = [(label, *best[label]) for label in models]
-
-    n = args.batch
+    print("bvi_nb solver benchmark: numpy reference vs compiled kernel")
+    print(f"  paper bridge {bridge.n_dof} dofs; Vehicle I, {paper.SPEED:g} m/s, damaged "
+          f"pavement; dt = {1e3 * one.dt:.4f} ms, {nt} steps per crossing")
+    print(f"  python {platform.python_version()}, numpy {np.__version__}, numba "
+          f"{numba.__version__} ({numba.get_num_threads()} threads, layer chosen at first "
+          f"parallel call), {os.cpu_count()} CPUs, load "
+          f"{os.getloadavg()[0]:.2f}; best of {args.repeat}")
+    print(f"  first compiled call in this process: {compile_seconds:.2f} s; in a fresh "
+          f"process: {first_call_seconds():.2f} s (numba's cache, compiled once per machine)")
     print()
-    header = (f"{'model':<12s} | {'batch 1':>12s} | {f'batch {n}':>12s} {'':>12s} | "
-              f"{'batched speed-up':>16s}")
-    sub = (f"{'':<12s} | {'per crossing':>12s} | {'per crossing':>12s} {'per sample':>12s} | "
-           f"{'per sample':>16s}")
-    print(header)
-    print(sub)
-    print("-" * len(header))
-    for label, single, batched in rows:
-        print(f"{label:<12s} | {single * 1e3:9.1f} ms | {batched:10.3f} s  "
-              f"{batched / n * 1e3:9.3f} ms | {single / (batched / n):15.1f}x")
-    print("-" * len(header))
-    (_, s_full, b_full), (_, s_modal, b_modal) = rows
-    print(f"full / modal time: batch 1 {s_full / s_modal:.2f}x, batch {n} {b_full / b_modal:.2f}x")
-    print(f"{n} samples one at a time would take {s_full * n:.1f} s (full FE), "
-          f"{s_modal * n:.1f} s (modal), batched {b_full:.1f} s and {b_modal:.1f} s")
+    print(f"{'':44s}{'numpy':>12s}{'compiled':>12s}{'speed-up':>10s}")
 
+    def row(label, numpy_s, compiled_s, unit="ms", scale=1e3):
+        print(f"{label:44s}{numpy_s * scale:10.3f}{unit:>2s}{compiled_s * scale:10.3f}"
+              f"{unit:>2s}{numpy_s / compiled_s:9.1f}x")
+
+    a = crossing_row(bridge, profiles, args.modes, "numpy", args.repeat, 1)
+    b = crossing_row(bridge, profiles, args.modes, "compiled", args.repeat, 1)
+    row(f"one crossing, {args.modes} modes", a, b)
+    per_sample = {}
+    threads = numba.get_num_threads()
+    for label, n_modes in ((f"{args.modes} modes", args.modes), ("full FE", None)):
+        a = crossing_row(bridge, profiles, n_modes, "numpy", args.repeat, args.batch)
+        numba.set_num_threads(1)
+        b = crossing_row(bridge, profiles, n_modes, "compiled", args.repeat, args.batch)
+        numba.set_num_threads(threads)
+        c = crossing_row(bridge, profiles, n_modes, "compiled", args.repeat, args.batch)
+        per_sample[label] = b / args.batch
+        row(f"batch of {args.batch}, {label}, per sample", a / args.batch, b / args.batch)
+        if threads > 1:
+            row(f"  same, compiled on {threads} numba threads", a / args.batch,
+                c / args.batch)
+    print()
+    print(f"paper study, 4 x {args.samples} samples (march only, no figures), 2 workers [s]:")
+    for label, n_modes in ((f"{args.modes} modes", args.modes), ("full FE", None)):
+        with ProcessPoolExecutor(2) as pool:
+            a = study_seconds(args.samples, n_modes, "numpy", pool)
+        with ProcessPoolExecutor(2) as pool:
+            b = study_seconds(args.samples, n_modes, "compiled", pool)
+        c = study_seconds(args.samples, n_modes, "compiled", None)
+        print(f"  {label:10s} numpy, 2 processes {a:7.2f}   compiled, 2 processes {b:7.2f}   "
+              f"compiled, 2 numba threads {c:7.2f}")
+    print()
+    flops = kernel_flops(args.modes, 1, len(paper.OUTPUT_NODES))
+    rate = inner_product_rate()
+    seconds = per_sample[f"{args.modes} modes"]
+    achieved = flops * nt / seconds
+    floor = flops * nt / rate
+    print(f"arithmetic ({args.modes} modes, one thread): {flops} flops per step and sample "
+          f"(counted from the kernel's loops)")
+    print(f"  achieved {achieved / 1e9:.2f} Gflop/s; inner-product rate on in-cache data "
+          f"{rate / 1e9:.2f} Gflop/s")
+    print(f"  floor {1e3 * floor:.3f} ms per sample; measured {1e3 * seconds:.3f} ms = "
+          f"{seconds / floor:.1f}x the floor (includes the sample's road input, initial state "
+          f"and result arrays)")
+
+
+_REPEAT = None
 
 if __name__ == "__main__":
     main()

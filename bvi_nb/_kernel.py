@@ -5,9 +5,9 @@ Imported only when the ``"compiled"`` backend is used. The arithmetic follows
 lift-off active set and the Newmark update; the per-step capacitance inverses come from
 :func:`bvi_nb.march.step_operators`, computed once in numpy and shared by all samples.
 
-Layout: the samples are marched in blocks of :data:`LANES`; a block's state is a set of
-``(n_q + n_y, LANES)`` arrays that stay in cache for the whole march, and every loop runs
-over the lanes innermost, so the compiler vectorises across samples and every sample sees
+Layout: the samples are marched in blocks of :data:`LANES` (fewer if the batch is smaller);
+a block's state is a set of ``(n_q + n_y, width)`` arrays that stay in cache for the whole
+march, and every loop runs over the lanes innermost, so the compiler vectorises across samples and every sample sees
 the same sequence of operations (a sample's numbers do not depend on its block or batch:
 a short last block is padded with copies of its last sample, whose results are dropped).
 Blocks run in parallel (``prange``). ``cache=True`` compiles once per machine (about 30 s
@@ -30,49 +30,52 @@ _OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck":
 @nb.njit(**_OPTIONS)
 def _dot(x, offset, v, acc):
     """``acc[l] = sum_j x[offset + j, l] v[j]`` per lane, in index order."""
-    for lane in range(LANES):
+    width = acc.size
+    for lane in range(width):
         acc[lane] = 0.0
     for j in range(v.size):
         vj = v[j]
         row = x[offset + j]
-        for lane in range(LANES):
+        for lane in range(width):
             acc[lane] += row[lane] * vj
 
 
 @nb.njit(**_OPTIONS)
 def _axpy(out, offset, weights, v, sign):
     """``out[offset + j, l] += sign * weights[l] v[j]``."""
+    width = weights.size
     for j in range(v.size):
         vj = v[j]
         row = out[offset + j]
-        for lane in range(LANES):
+        for lane in range(width):
             row[lane] += sign * (weights[lane] * vj)
 
 
 @nb.njit(**_OPTIONS)
 def _rhs(s, lanes, z, zd, zdd, za, zc, rhs, tmp, a, v, n_q, rows, on, kind, static_load, mass,
          tyre_k, tyre_c, coupling, bridge_damping, vehicle_mass, vehicle_damping, road):
+    width = z.shape[1]
     n_z = z.shape[0]
     n_y = n_z - n_q
     t1, t2, sigma = tmp[0], tmp[1], tmp[2]
     for j in range(n_z):
-        for lane in range(LANES):
+        for lane in range(width):
             za[j, lane] = a[0] * z[j, lane] + a[2] * zd[j, lane] + a[3] * zdd[j, lane]
             zc[j, lane] = a[1] * z[j, lane] + a[4] * zd[j, lane] + a[5] * zdd[j, lane]
     for j in range(n_q):
-        for lane in range(LANES):
+        for lane in range(width):
             rhs[j, lane] = za[j, lane] + bridge_damping[j] * zc[j, lane]
     for i in range(n_y):
         _dot(za, n_q, vehicle_mass[i], t1)
         _dot(zc, n_q, vehicle_damping[i], t2)
-        for lane in range(LANES):
+        for lane in range(width):
             rhs[n_q + i, lane] = t1[lane] + t2[lane]
     for c in range(kind.size):
         n = rows[c, 0, s]
         if kind[c] == FORCE:
             if on[c, s]:
                 for j in range(n_q):
-                    for lane in range(LANES):
+                    for lane in range(width):
                         rhs[j, lane] -= static_load[c] * n[j]
             continue
         if kind[c] == MASS:
@@ -80,7 +83,7 @@ def _rhs(s, lanes, z, zd, zdd, za, zc, rhs, tmp, a, v, n_q, rows, on, kind, stat
                 m = mass[c]
                 _dot(za, 0, n, t1)
                 _dot(zc, 0, rows[c, 1, s], t2)
-                for lane in range(LANES):
+                for lane in range(width):
                     sigma[lane] = (m * t1[lane] + 2 * m * v * t2[lane] - m * GRAVITY
                                    - m * v**2 * road[lanes[lane], s, c, 2])
                 _axpy(rhs, 0, sigma, n, 1.0)
@@ -88,7 +91,7 @@ def _rhs(s, lanes, z, zd, zdd, za, zc, rhs, tmp, a, v, n_q, rows, on, kind, stat
         _dot(zc, n_q, coupling[c], t1)
         if on[c, s]:
             _dot(zc, 0, n, t2)
-        for lane in range(LANES):
+        for lane in range(width):
             rate = -t1[lane]
             if on[c, s]:
                 rate = t2[lane] + rate
@@ -97,7 +100,7 @@ def _rhs(s, lanes, z, zd, zdd, za, zc, rhs, tmp, a, v, n_q, rows, on, kind, stat
                                               + tyre_c[c] * v * road[p, s, c, 1])
         _axpy(rhs, n_q, sigma, coupling[c], -1.0)
         if on[c, s]:
-            for lane in range(LANES):
+            for lane in range(width):
                 sigma[lane] -= static_load[c]
             _axpy(rhs, 0, sigma, n, 1.0)
 
@@ -106,8 +109,9 @@ def _rhs(s, lanes, z, zd, zdd, za, zc, rhs, tmp, a, v, n_q, rows, on, kind, stat
 def _apply(s, out, coefficients, sign, n_q, rows, kind, ranked, inv_d, vehicle_coupling,
            bridge):
     """``out += sign * sum_a coefficients[a] D^-1 u_a`` (all lanes)."""
+    width = out.shape[1]
     for j in range(n_q):
-        for lane in range(LANES):
+        for lane in range(width):
             bridge[j, lane] = 0.0
     for a in range(ranked.size):
         c = ranked[a]
@@ -115,21 +119,22 @@ def _apply(s, out, coefficients, sign, n_q, rows, kind, ranked, inv_d, vehicle_c
         if kind[c] == SPRING:
             _axpy(out, n_q, coefficients[a], vehicle_coupling[c], -sign)
     for j in range(n_q):
-        for lane in range(LANES):
+        for lane in range(width):
             out[j, lane] += sign * (bridge[j, lane] * inv_d[j])
 
 
 @nb.njit(**_OPTIONS)
 def _solve(s, rhs, out, t, corr, tmp, bridge, n_q, rows, kind, coupling, ranked, weights,
            stiff, cap_inv, inv_d, vehicle_inverse, vehicle_coupling):
+    width = rhs.shape[1]
     n_y = rhs.shape[0] - n_q
     t1, t2, t3, t4 = tmp[0], tmp[1], tmp[2], tmp[3]
     for j in range(n_q):
-        for lane in range(LANES):
+        for lane in range(width):
             out[j, lane] = rhs[j, lane] * inv_d[j]
     for i in range(n_y):
         _dot(rhs, n_q, vehicle_inverse[i], t1)
-        for lane in range(LANES):
+        for lane in range(width):
             out[n_q + i, lane] = t1[lane]
     r = ranked.size
     for a in range(r):
@@ -139,14 +144,14 @@ def _solve(s, rhs, out, t, corr, tmp, bridge, n_q, rows, kind, coupling, ranked,
         if weights[a, 2] != 0.0:
             _dot(out, 0, rows[c, 2, s], t3)
         else:
-            for lane in range(LANES):
+            for lane in range(width):
                 t3[lane] = 0.0
         _dot(out, n_q, coupling[c], t4)
-        for lane in range(LANES):
+        for lane in range(width):
             t[a, lane] = (weights[a, 0] * t1[lane] + weights[a, 1] * t2[lane]
                           + weights[a, 2] * t3[lane]) - stiff[a] * t4[lane]
     for a in range(r):
-        for lane in range(LANES):
+        for lane in range(width):
             value = cap_inv[s, a, 0] * t[0, lane]
             for b in range(1, r):
                 value = value + cap_inv[s, a, b] * t[b, lane]
@@ -197,14 +202,15 @@ def _active_set(force, coupling, lam, off):
 def _release(s, lanes, z, zd, zdd, z_new, zd_new, tmp, a, v, n_q, rows, on, static_load,
              tyre_k, tyre_c, coupling, kind, ranked, springs, cap_inv, inv_d,
              vehicle_coupling, road, force, off):
-    """Lift-off at step ``s``: correct ``z_new`` lane by lane; set ``off`` (n_con, LANES)."""
+    """Lift-off at step ``s``: correct ``z_new`` lane by lane; set ``off`` (n_con, width)."""
+    width = z.shape[1]
     n_z = z.shape[0]
     n_s = springs.size
     off[:, :] = False
     if n_s == 0:
         return
     for j in range(n_z):
-        for lane in range(LANES):
+        for lane in range(width):
             zd_new[j, lane] = a[1] * (z_new[j, lane] - z[j, lane]) - a[4] * zd[j, lane] - (
                 a[5] * zdd[j, lane])
     t1, t2, t3, t4, t5 = tmp[0], tmp[1], tmp[2], tmp[3], tmp[4]
@@ -216,7 +222,7 @@ def _release(s, lanes, z, zd, zdd, z_new, zd_new, tmp, a, v, n_q, rows, on, stat
             _dot(z_new, 0, rows[c, 0, s], t3)
             _dot(zd_new, 0, rows[c, 0, s], t4)
             _dot(z_new, 0, rows[c, 1, s], t5)
-        for lane in range(LANES):
+        for lane in range(width):
             deck, rate = -t1[lane], -t2[lane]
             if on[c, s]:
                 deck = t3[lane] + deck
@@ -230,7 +236,7 @@ def _release(s, lanes, z, zd, zdd, z_new, zd_new, tmp, a, v, n_q, rows, on, stat
             g_matrix[w, u] = (1.0 if w == u else 0.0) - cap_inv[s, springs[w], springs[u]]
     lam, released = np.empty(n_s), np.zeros(n_s, dtype=np.bool_)
     coefficients = np.empty(ranked.size)
-    for lane in range(LANES):
+    for lane in range(width):
         tensile = False
         for w in range(n_s):
             tensile = tensile or force[w, lane] < 0
@@ -328,25 +334,26 @@ def _march_blocks(a, v, n_q, rows, on, kind, static_load, mass, tyre_k, tyre_c, 
            cacc, veh, vacc):
     ns, nt = road.shape[0], rows.shape[2]
     n_z, r, n_con = z0.shape[1], ranked.size, kind.size
-    n_blocks = (ns + LANES - 1) // LANES
+    width = min(LANES, ns)  # a single sample is marched alone, not padded to 32
+    n_blocks = (ns + width - 1) // width
     for block in nb.prange(n_blocks):
-        lanes = np.empty(LANES, dtype=np.int64)
-        for lane in range(LANES):
-            lanes[lane] = min(block * LANES + lane, ns - 1)
-        n_valid = min(LANES, ns - block * LANES)
-        z, zd, zdd = np.empty((n_z, LANES)), np.empty((n_z, LANES)), np.empty((n_z, LANES))
+        lanes = np.empty(width, dtype=np.int64)
+        for lane in range(width):
+            lanes[lane] = min(block * width + lane, ns - 1)
+        n_valid = min(width, ns - block * width)
+        z, zd, zdd = np.empty((n_z, width)), np.empty((n_z, width)), np.empty((n_z, width))
         for j in range(n_z):
-            for lane in range(LANES):
+            for lane in range(width):
                 z[j, lane] = z0[lanes[lane], j]
                 zd[j, lane] = zd0[lanes[lane], j]
                 zdd[j, lane] = zdd0[lanes[lane], j]
-        za, zc, rhs = np.empty((n_z, LANES)), np.empty((n_z, LANES)), np.empty((n_z, LANES))
-        z_new, zd_new = np.empty((n_z, LANES)), np.empty((n_z, LANES))
-        t, corr = np.empty((max(r, 1), LANES)), np.empty((max(r, 1), LANES))
-        tmp = np.zeros((5, LANES))
-        bridge = np.empty((n_q, LANES))
-        off = np.zeros((n_con, LANES), dtype=np.bool_)
-        force = np.empty((max(springs.size, 1), LANES))
+        za, zc, rhs = np.empty((n_z, width)), np.empty((n_z, width)), np.empty((n_z, width))
+        z_new, zd_new = np.empty((n_z, width)), np.empty((n_z, width))
+        t, corr = np.empty((max(r, 1), width)), np.empty((max(r, 1), width))
+        tmp = np.zeros((5, width))
+        bridge = np.empty((n_q, width))
+        off = np.zeros((n_con, width), dtype=np.bool_)
+        force = np.empty((max(springs.size, 1), width))
         _record(0, lanes, n_valid, z, zd, zdd, off, unilateral, kinematics, v, n_q, rows, on,
                 kind, static_load, mass, tyre_k, tyre_c, coupling, output_rows, road, tmp,
                 disp, vel, acc, tyre, off_out, deck_out, cacc, veh, vacc)
@@ -361,7 +368,7 @@ def _march_blocks(a, v, n_q, rows, on, kind, static_load, mass, tyre_k, tyre_c, 
                          static_load, tyre_k, tyre_c, coupling, kind, ranked, springs,
                          cap_inv, inv_d, vehicle_coupling, road, force, off)
             for j in range(n_z):
-                for lane in range(LANES):
+                for lane in range(width):
                     zdd_new = (a[0] * (z_new[j, lane] - z[j, lane]) - a[2] * zd[j, lane]
                                - a[3] * zdd[j, lane])
                     zd[j, lane] = zd[j, lane] + a[6] * zdd[j, lane] + a[7] * zdd_new

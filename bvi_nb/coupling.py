@@ -28,7 +28,8 @@ from .vehicles import (
     RigidVehicle,
 )
 
-__all__ = ["Contact", "assemble", "contact_points", "initial_state", "placements",
+__all__ = ["Contact", "assemble", "contact_points", "contact_shapes", "initial_state",
+           "placements",
            "rear_start", "road_input", "rows_in_modes", "snap"]
 
 
@@ -142,23 +143,38 @@ def _vehicle_matrices(places, contacts, start, n_y):
     return mass, damping, stiffness
 
 
-def _contact_rows(bridge, places, contacts, wheel_x, phi) -> np.ndarray:
-    """``N``, ``N_x``, ``N_xx`` of each contact at each step in modes, (n_con, 3, nt, n_q)."""
-    nt, n_q, length = wheel_x.shape[0], phi.shape[1], float(bridge.length)
-    rows = np.zeros((len(contacts), 3, nt, n_q))
+def contact_shapes(bridge, places, contacts, wheel_x) -> list:
+    """Per contact ``(on, dofs, N, N_x, N_xx)``: the steps on the deck ``on`` (nt,) and the
+    bridge's shape rows there (:meth:`~bvi_nb.bridges.Bridge.shape_rows`); ``None`` for a
+    contact that never is on the deck."""
+    length = float(bridge.length)
+    out = []
     for ci, c in enumerate(contacts):
         x = wheel_x[:, ci]
         on = (x >= 0.0) & (x <= length)
-        if np.any(on):
-            y = places[c.vehicle].lane_y + c.lateral
-            d, v, vx, vxx = bridge.shape_rows(x[on], np.full(on.sum(), y))
-            for k, values in enumerate((v, vx, vxx)):
-                rows[ci, k, on] = rows_in_modes(phi, d, values)
+        if not np.any(on):
+            out.append(None)
+            continue
+        y = places[c.vehicle].lane_y + c.lateral
+        out.append((on, *bridge.shape_rows(x[on], np.full(on.sum(), y))))
+    return out
+
+
+def _contact_rows(shapes, nt: int, phi: np.ndarray) -> np.ndarray:
+    """``N``, ``N_x``, ``N_xx`` of each contact at each step in modes, (n_con, 3, nt, n_q)."""
+    rows = np.zeros((len(shapes), 3, nt, phi.shape[1]))
+    for ci, shape in enumerate(shapes):
+        if shape is None:
+            continue
+        on, d, *values = shape
+        for k, value in enumerate(values):
+            rows[ci, k, on] = rows_in_modes(phi, d, value)
     return rows
 
 
 def assemble(bridge, places: Sequence[Placement], wheel_x: np.ndarray, *, n_modes: int,
-             dt: float, speed: float, output_rows: np.ndarray) -> CoupledSystem:
+             dt: float, speed: float, output_rows: np.ndarray,
+             shapes: list | None = None) -> CoupledSystem:
     """The coupled system of a crossing (see :mod:`bvi_nb.march`).
 
     Parameters
@@ -173,8 +189,12 @@ def assemble(bridge, places: Sequence[Placement], wheel_x: np.ndarray, *, n_mode
         Time step [s] and speed [m/s].
     output_rows : ndarray (n_out, n_q)
         Deck outputs in modal coordinates.
+    shapes : list, optional
+        The contacts' shape rows (:func:`contact_shapes`), if already computed.
     """
     contacts = contact_points(places)
+    if shapes is None:
+        shapes = contact_shapes(bridge, places, contacts, wheel_x)
     start, n_y = _vehicle_dofs(places)
     mass, damping, stiffness = _vehicle_matrices(places, contacts, start, n_y)
     n_con = len(contacts)
@@ -199,7 +219,7 @@ def assemble(bridge, places: Sequence[Placement], wheel_x: np.ndarray, *, n_mode
         static_load=np.array([c.load for c in contacts], dtype=float), mass=moving_mass,
         tyre_stiffness=np.array([c.stiffness for c in contacts], dtype=float),
         tyre_damping=np.array([c.damping for c in contacts], dtype=float), coupling=coupling,
-        rows=_contact_rows(bridge, places, contacts, wheel_x, bridge.modes(n_modes)),
+        rows=_contact_rows(shapes, wheel_x.shape[0], bridge.modes(n_modes)),
         output_rows=output_rows)
 
 

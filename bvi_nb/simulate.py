@@ -287,19 +287,28 @@ def static_response(bridge, placements: Sequence[Placement], positions: np.ndarr
     -------
     ndarray (nt, n_outputs)
     """
-    n_dof = bridge.n_dof
-    rhs = np.zeros((n_dof, out_dofs.shape[0]))
+    contacts = contact_points(placements)
+    wheel_x = np.stack([snap(positions[:, c.vehicle] + c.offset, bridge.length)
+                        for c in contacts], axis=1)
+    shapes = coupling.contact_shapes(bridge, placements, contacts, wheel_x)
+    return _static(bridge, contacts, shapes, out_dofs, out_values, positions.shape[0])
+
+
+def _static(bridge, contacts, shapes, out_dofs, out_values, nt: int) -> np.ndarray:
+    """:func:`static_response` from the contacts' shape rows (:func:`coupling.contact_shapes`);
+    the stiffness's sparse LU is kept in the bridge's cache."""
+    rhs = np.zeros((bridge.n_dof, out_dofs.shape[0]))
     for o in range(out_dofs.shape[0]):
         np.add.at(rhs[:, o], out_dofs[o], out_values[o])
-    influence = spla.splu(bridge.stiffness.tocsc()).solve(rhs)  # (n_dof, n_out), K symmetric
-    static = np.zeros((positions.shape[0], out_dofs.shape[0]))
-    for c in contact_points(placements):
-        x = snap(positions[:, c.vehicle] + c.offset, bridge.length)
-        on = (x >= 0.0) & (x <= bridge.length)
-        if not np.any(on):
+    lu = bridge._cache.get("stiffness_lu")
+    if lu is None:
+        lu = bridge._cache["stiffness_lu"] = spla.splu(bridge.stiffness.tocsc())
+    influence = lu.solve(rhs)  # (n_dof, n_out), K symmetric
+    static = np.zeros((nt, out_dofs.shape[0]))
+    for c, shape in zip(contacts, shapes, strict=True):
+        if shape is None:
             continue
-        y = placements[c.vehicle].lane_y + c.lateral
-        d, v, _, _ = bridge.shape_rows(x[on], np.full(on.sum(), y))
+        on, d, v = shape[0], shape[1], shape[2]
         line = np.zeros((on.sum(), out_dofs.shape[0]))
         for j in range(d.shape[1]):
             line += v[:, j, None] * influence[d[:, j]]
@@ -560,17 +569,18 @@ def crossing(
                                                 else len(np.atleast_2d(points))) or 1,
                       kinematics=kinematics)
     labels, out_xy, out_dofs, out_values = _outputs(bridge, nodes, points, places[0].lane_y)
+    contacts = contact_points(places)
+    shapes = coupling.contact_shapes(bridge, places, contacts, grid["wheel_x"])
     system = coupling.assemble(
         bridge, places, grid["wheel_x"], n_modes=n_q, dt=grid["dt"], speed=float(speed),
-        output_rows=rows_in_modes(bridge.modes(n_q), out_dofs, out_values))
-    contacts = contact_points(places)
+        output_rows=rows_in_modes(bridge.modes(n_q), out_dofs, out_values), shapes=shapes)
     road = coupling.road_input(profile, places, contacts, grid["wheel_x"],
                                float(bridge.length), grid["rear"],
                                1 if profile is None else profile.n_samples)
     history = march.march(system, road, coupling.initial_state(system, road),
                           unilateral=contact == "unilateral", kinematics=kinematics,
                           backend=backend)
-    static = static_response(bridge, places, grid["positions"], out_dofs, out_values)
+    static = _static(bridge, contacts, shapes, out_dofs, out_values, grid["t"].size)
     info = {"n_dof": bridge.n_dof, "approach": float(approach),
             "free_time": grid["n_free"] * grid["dt"], "dt_check": grid["dt_info"],
             "backend": backend}
