@@ -7,9 +7,11 @@ lift-off active set and the Newmark update; the per-step capacitance inverses co
 
 Layout: the samples are marched in blocks of :data:`LANES` (fewer if the batch is smaller);
 a block's state is a set of ``(n_q + n_y, width)`` arrays that stay in cache for the whole
-march, and every loop runs over the lanes innermost, so the compiler vectorises across samples and every sample sees
-the same sequence of operations (a sample's numbers do not depend on its block or batch:
-a short last block is padded with copies of its last sample, whose results are dropped).
+march, and every loop runs over the lanes innermost, so the compiler vectorises across
+samples and every sample sees the same sequence of operations (a sample's numbers do not
+depend on its block or batch: a short last block is padded with copies of its last
+sample, whose results are dropped). Sums run in index order and no multiply-add is fused,
+as in the numpy march, so the two backends give the same numbers.
 Blocks run in parallel (``prange``). ``cache=True`` compiles once per machine (about 30 s
 the first time; later sessions load the cached machine code in well under a second).
 """
