@@ -66,7 +66,7 @@ import numpy as np
 
 __all__ = ["BACKENDS", "FORCE", "MASS", "SPRING", "CoupledSystem", "History", "dot_rows",
            "invert_small", "march", "matvec_rows", "numba_available", "resolve_backend", "serial",
-           "step_operators"]
+           "step_operators", "warm_up"]
 
 #: Contact kinds.
 FORCE, MASS, SPRING = 0, 1, 2
@@ -314,6 +314,35 @@ def step_operators(system: CoupledSystem) -> dict:
     return {"inv_d": inv_d, "vehicle_inverse": vehicle_inverse,
             "vehicle_coupling": vehicle_coupling, "weights": weights, "stiff": stiff,
             "capacitance_inverse": np.linalg.inv(cap) if r else cap, "ranked": idx, "on": on}
+
+
+def warm_up() -> float:
+    """Load (or, the first time on a machine, compile) the compiled kernel; return seconds.
+
+    numba keeps the machine code in its cache next to the package, so this costs about
+    30 s once per machine (or after an update of bvi_nb or numba) and well under a second
+    in later sessions. Does nothing (returns 0) without numba.
+    """
+    if not numba_available():
+        return 0.0
+    import time
+
+    t0 = time.perf_counter()
+    system = CoupledSystem(
+        dt=1e-3, speed=10.0, bridge_damping=np.array([0.1]), bridge_stiffness=np.array([100.0]),
+        vehicle_mass=np.ones((1, 1)), vehicle_damping=np.zeros((1, 1)),
+        vehicle_stiffness=np.zeros((1, 1)), kind=np.array([SPRING]), static_load=np.array([9.81]),
+        mass=np.zeros(1), tyre_stiffness=np.array([1e3]), tyre_damping=np.array([1.0]),
+        coupling=np.ones((1, 1)), rows=np.full((1, 3, 3, 1), 0.5), output_rows=np.ones((1, 1)))
+    from . import _kernel
+    initial = tuple(np.zeros((2 * _kernel.LANES, 2)) for _ in range(3))
+    road = np.zeros((2 * _kernel.LANES, 3, 1, 3))
+    for unilateral in (False, True):
+        _kernel.march(system, step_operators(system), road, initial, unilateral, False,
+                      parallel=True)
+        _kernel.march(system, step_operators(system), road[:1], tuple(x[:1] for x in initial),
+                      unilateral, False, parallel=False)
+    return time.perf_counter() - t0
 
 
 def march(system: CoupledSystem, road: np.ndarray, initial: tuple, *, unilateral: bool,

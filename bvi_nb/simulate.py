@@ -38,13 +38,14 @@ Time integration
 ----------------
 Newmark's average-acceleration scheme (beta = 1/4, gamma = 1/2: unconditionally stable,
 second order, no numerical damping) with the time-varying matrices evaluated at the new
-time. The effective matrix at every step is a diagonal (the modal bridge and the vehicle
-springs) plus a low-rank part from the moving contacts (rank ``2`` per oscillator, ``1`` per
-moving mass); it is solved by the Woodbury identity with a small capacitance matrix that
-does not depend on the roughness sample. One march therefore carries an
-``(n_samples, n_dof)`` block of states: the per-step factorisation is shared by all
-samples, and every per-sample operation is elementwise or a row reduction, so a sample's
-numbers do not depend on how many others share its batch (bitwise).
+time. :mod:`bvi_nb.coupling` assembles the crossing into plain arrays and
+:mod:`bvi_nb.march` marches them: the effective matrix at every step is a block diagonal
+(the modal bridge, the vehicles' own matrices) plus one rank-one term per moving mass or
+tyre, solved by the Woodbury identity with a small capacitance matrix that does not depend
+on the roughness sample. One march therefore carries an ``(n_samples, n_dof)`` block of
+states, and a sample's numbers do not depend on how many others share its batch
+(bitwise). ``backend`` chooses the numpy reference or the compiled kernel; they give the
+same numbers.
 
 Initial state and geometry
 --------------------------
@@ -61,6 +62,7 @@ vibration; a vehicle that has left rides a level road at its exit elevation.
 from __future__ import annotations
 
 import warnings
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -267,6 +269,10 @@ def _outputs(bridge, nodes, points, lane_y_default):
     return tuple(labels), xy, dofs, values
 
 
+#: Sparse LU of each bridge's stiffness, dropped with the bridge.
+_STIFFNESS_LU: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def static_response(bridge, placements: Sequence[Placement], positions: np.ndarray,
                     out_dofs: np.ndarray, out_values: np.ndarray) -> np.ndarray:
     """Quasi-static displacement at the outputs under the moving weights [m].
@@ -296,13 +302,13 @@ def static_response(bridge, placements: Sequence[Placement], positions: np.ndarr
 
 def _static(bridge, contacts, shapes, out_dofs, out_values, nt: int) -> np.ndarray:
     """:func:`static_response` from the contacts' shape rows (:func:`coupling.contact_shapes`);
-    the stiffness's sparse LU is kept in the bridge's cache."""
+    the stiffness's sparse LU is kept per bridge object (:data:`_STIFFNESS_LU`)."""
     rhs = np.zeros((bridge.n_dof, out_dofs.shape[0]))
     for o in range(out_dofs.shape[0]):
         np.add.at(rhs[:, o], out_dofs[o], out_values[o])
-    lu = bridge._cache.get("stiffness_lu")
-    if lu is None:
-        lu = bridge._cache["stiffness_lu"] = spla.splu(bridge.stiffness.tocsc())
+    lu = _STIFFNESS_LU.get(bridge)
+    if lu is None:  # not in bridge._cache: a SuperLU object cannot be pickled to a worker
+        lu = _STIFFNESS_LU[bridge] = spla.splu(bridge.stiffness.tocsc())
     influence = lu.solve(rhs)  # (n_dof, n_out), K symmetric
     static = np.zeros((nt, out_dofs.shape[0]))
     for c, shape in zip(contacts, shapes, strict=True):

@@ -17,3 +17,15 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import matplotlib  # noqa: E402  (after the thread caps, which must precede numpy)
 
 matplotlib.use("Agg")
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_kernel_ready():
+    """Fill numba's on-disk cache once, before any test or notebook kernel needs the
+    compiled march (on a fresh clone its first compilation takes ~30 s; later processes,
+    the notebook kernels included, load the cached machine code)."""
+    from bvi_nb import march
+
+    march.warm_up()
