@@ -416,7 +416,7 @@ class Profiles:
 
         Returns
         -------
-        elevation, slope : ndarray, shape (n_samples, *x.shape)
+        elevation, slope : ndarray, shape ``(n_samples, *x.shape)``
         """
         x = np.asarray(x, dtype=float)
         self._check_inside(x)

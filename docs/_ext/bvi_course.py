@@ -1,0 +1,37 @@
+"""Sphinx helpers for the bvi_nb course site (imported by ``docs/conf.py``).
+
+``read_course_notebook`` is registered as myst-nb's reader for ``.ipynb`` files
+(``nb_custom_formats``). It reads the notebook as myst-nb's own reader does and then folds
+every code cell tagged ``solution``: it adds myst-nb's ``hide-cell`` tag (code and output
+behind one toggle) and sets the toggle's labels, so an exercise's solution stays executed
+and nbval-checked in the notebook while the page shows it only on request.
+"""
+
+from __future__ import annotations
+
+import nbformat
+
+SOLUTION_TAG = "solution"
+SHOW_PROMPT = "Show solution"
+HIDE_PROMPT = "Hide solution"
+
+
+def fold_solutions(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """Tag every ``solution`` code cell ``hide-cell`` with solution prompts (in place)."""
+    for cell in nb.cells:
+        tags = list(cell.metadata.get("tags", []))
+        if cell.cell_type != "code" or SOLUTION_TAG not in tags:
+            continue
+        if "hide-cell" not in tags:
+            tags.append("hide-cell")
+        cell.metadata["tags"] = tags
+        options = dict(cell.metadata.get("mystnb", {}))
+        options.setdefault("code_prompt_show", SHOW_PROMPT)
+        options.setdefault("code_prompt_hide", HIDE_PROMPT)
+        cell.metadata["mystnb"] = options
+    return nb
+
+
+def read_course_notebook(text: str) -> nbformat.NotebookNode:
+    """Read an ``.ipynb`` string (nbformat 4) with its solutions folded."""
+    return fold_solutions(nbformat.reads(text, as_version=4))

@@ -1,0 +1,90 @@
+"""Sphinx configuration of the bvi_nb course site.
+
+Build (from the repository root, with the ``docs`` extra installed)::
+
+    python -m sphinx -W --keep-going -b html docs docs/_build/html
+
+Sphinx + myst-nb + sphinx-book-theme rather than Jupyter Book: Jupyter Book 1.x is a
+wrapper around exactly these three (with its own ``_config.yml``/``_toc.yml`` layer and
+CLI), while Jupyter Book 2 is a different, Node-based MyST engine. Plain Sphinx keeps one
+configuration file, autodoc/numpydoc for the API page, and ``-W`` as its own flag.
+
+The notebooks are rendered from their stored outputs (``nb_execution_mode = "off"``);
+they are executed and checked by nbval, not by the site build. ``docs/notebooks`` is a
+symbolic link to ``../notebooks``. Code cells tagged ``solution`` are folded by the
+reader in ``_ext/bvi_course.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "_ext"))
+sys.path.insert(0, str(HERE.parent))  # the package being documented (also when not installed)
+
+import bvi_nb  # noqa: E402
+
+project = "bvi_nb"
+author = "the bvi_nb developers"
+copyright = "the bvi_nb developers, MIT licence"  # noqa: A001 (Sphinx's name)
+release = version = bvi_nb.__version__
+
+extensions = [
+    "myst_nb",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+]
+root_doc = "index"
+exclude_patterns = ["_build", "**.ipynb_checkpoints", "_ext"]
+
+# --- notebooks: stored outputs, folded solutions ---
+nb_execution_mode = "off"
+nb_custom_formats = {".ipynb": "bvi_course.read_course_notebook"}
+nb_merge_streams = True
+myst_enable_extensions = ["dollarmath", "amsmath"]
+
+# --- API page ---
+autodoc_default_options = {"members": True, "member-order": "bysource"}
+autodoc_typehints = "none"  # the numpydoc "Parameters" sections carry the types and units
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+
+# --- HTML ---
+html_theme = "sphinx_book_theme"
+html_title = "bvi_nb: random vibration of bridge-vehicle interaction"
+html_theme_options = {
+    "show_toc_level": 2,
+    "use_download_button": True,
+    "home_page_in_toc": True,
+}
+html_static_path: list[str] = []
+
+# --- a local MathJax (offline builds, the browser test) ---
+# BVI_NB_LOCAL_MATHJAX=/usr/share/javascript/mathjax (Debian's libjs-mathjax, MathJax 2.7)
+# serves that copy with the site (linked as _static/mathjax) instead of the CDN's MathJax.
+# myst-nb marks each notebook "mathjax_ignore" and lists the classes to typeset; MathJax 2
+# reads that list from tex2jax.processClass.
+LOCAL_MATHJAX = os.environ.get("BVI_NB_LOCAL_MATHJAX")
+if LOCAL_MATHJAX:
+    mathjax_path = "mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML"
+    mathjax2_config = {"tex2jax": {
+        "inlineMath": [["\\(", "\\)"]],
+        "displayMath": [["\\[", "\\]"]],
+        "processClass": "tex2jax_process|mathjax_process|math|output_area",
+    }}
+    myst_update_mathjax = False
+
+
+def _link_local_mathjax(app, exception):
+    if exception is None and LOCAL_MATHJAX and app.builder.format == "html":
+        link = Path(app.outdir) / "_static" / "mathjax"
+        if not link.exists():
+            link.symlink_to(Path(LOCAL_MATHJAX).resolve(), target_is_directory=True)
+
+
+def setup(app):
+    app.connect("build-finished", _link_local_mathjax)
