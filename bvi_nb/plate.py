@@ -211,3 +211,51 @@ def acm_shape_functions(
     n_xx = np.einsum("nk,nki->ni", ddxp * yq, coeffs) / a[:, None] ** 2
     n_y = np.einsum("nk,nki->ni", xp * dyq, coeffs) / b[:, None]
     return n, n_x, n_xx, n_y
+
+
+# --- closed-form references (Navier, simply supported on all four edges) ---
+
+#: Centre deflection coefficient of a simply supported square plate under a central point
+#: load: ``w = NAVIER_POINT_LOAD * P a^2 / D`` (Timoshenko & Woinowsky-Krieger, Table 23).
+NAVIER_POINT_LOAD = 0.011601
+
+
+def navier_frequency(length_x: float, length_y: float, m: int, n: int, rigidity: float,
+                     mass_per_area: float) -> float:
+    """Natural frequency [Hz] of mode (m, n) of a plate simply supported on four edges.
+
+    ``omega_mn = pi^2 ((m/a)^2 + (n/b)^2) sqrt(D / (rho h))``, returned as
+    ``omega_mn / (2 pi)``.
+
+    Parameters
+    ----------
+    length_x, length_y : float
+        Side lengths ``a``, ``b`` [m].
+    m, n : int
+        Half-wave numbers along x and y (>= 1).
+    rigidity : float
+        Flexural rigidity ``D = E h^3 / (12 (1 - nu^2))`` [N m].
+    mass_per_area : float
+        ``rho h`` [kg/m^2].
+    """
+    for name, value in (("length_x", length_x), ("length_y", length_y),
+                        ("rigidity", rigidity), ("mass_per_area", mass_per_area)):
+        _check_positive(name, value)
+    if int(m) < 1 or int(n) < 1:
+        raise ValueError(f"m and n must be >= 1, got m={m}, n={n}")
+    omega = np.pi**2 * ((m / length_x) ** 2 + (n / length_y) ** 2) * np.sqrt(
+        rigidity / mass_per_area)
+    return float(omega / (2 * np.pi))
+
+
+def zero_energy_modes(stiffness: np.ndarray, rtol: float = 1e-10) -> int:
+    """Number of zero-energy (rigid-body) modes of an element stiffness matrix.
+
+    Eigenvalues of the symmetric ``stiffness`` below ``rtol`` times the largest count as
+    zero. A free element must have exactly as many as it has rigid-body motions.
+    """
+    k = np.asarray(stiffness, dtype=float)
+    if k.ndim != 2 or k.shape[0] != k.shape[1]:
+        raise ValueError(f"stiffness must be a square matrix, got shape {k.shape}")
+    eig = np.linalg.eigvalsh(0.5 * (k + k.T))
+    return int(np.sum(np.abs(eig) < rtol * np.abs(eig).max()))

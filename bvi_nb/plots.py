@@ -584,3 +584,168 @@ def plot_sd_along_span(results: dict, span: float, speed: float, edges=None,
     axes[0].legend(fontsize=8, loc="lower right")
     axes[-1].set_xlabel("vehicle position x = v t [m]")
     return axes
+
+
+# --- course figures (notebooks 01, 02, 05) ---
+
+
+def plot_psd_presets(ax: plt.Axes | None = None, iso_classes: str = "ABCDE") -> plt.Axes:
+    """Honda's four pavement conditions (solid) against ISO 8608 classes (dashed).
+
+    Each Honda preset ``a f^-1.94`` (:func:`bvi_nb.roughness.honda`) shares its colour with
+    the ISO class it is mapped to at ``n0 = 0.1`` cycle/m; both in m^3/cycle against
+    cycle/m, band 0.05-3.3 cycle/m.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; a new figure is created when None.
+    iso_classes : str
+        ISO 8608 classes to draw (letters A-H), in colour order.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from . import roughness as rg
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 5))
+    for i, cond in enumerate(rg.HONDA_CONDITIONS):
+        plot_psd({f"Honda {cond}": rg.honda(cond)}, ax=ax, color=f"C{i}", lw=2)
+    for i, cls in enumerate(iso_classes):
+        plot_psd({f"ISO {cls}": rg.iso8608(cls)}, ax=ax, color=f"C{i}", ls="--", lw=1)
+    ax.legend(ncol=2, fontsize=8, loc="lower left")
+    return ax
+
+
+def plot_pavement_profiles(psds: dict, *, length: float, dx: float, seed: int, n: int = 3,
+                           axes=None) -> np.ndarray:
+    """The first ``n`` sampled profiles of each PSD, one panel per PSD, elevation in mm.
+
+    Every PSD is sampled with the same ``seed`` (:func:`bvi_nb.roughness.sample`), so
+    pavements that differ only in their level ``a`` show the same shapes, scaled.
+
+    Parameters
+    ----------
+    psds : dict of str to HondaPSD or ISO8608PSD
+        Pavements, labelled by their key.
+    length, dx : float
+        Profile length and grid step [m].
+    seed : int
+        Root seed of the samples.
+    n : int
+        Profiles per panel.
+    axes : array of Axes (len(psds),), optional
+
+    Returns
+    -------
+    numpy.ndarray of Axes
+    """
+    from . import roughness as rg
+
+    if axes is None:
+        _, axes = plt.subplots(len(psds), 1, figsize=(9, 2.6 * len(psds)), sharex=True,
+                               sharey=True, constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    for ax, (name, psd) in zip(axes, psds.items(), strict=True):
+        profiles = rg.sample(psd, length=length, dx=dx, n_samples=n, seed=seed)
+        plot_profiles(profiles, ax=ax, n=n, label=name)
+        ax.set_title(f"{name}: sigma_r = {1e3 * psd.std():.2f} mm")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    for ax in axes[:-1]:
+        ax.set_xlabel("")
+    return axes
+
+
+def plot_convergence(sizes, errors: dict, order: float = 2.0, ax=None,
+                     ylabel: str = "|relative error| [%]") -> plt.Axes:
+    """Log-log relative errors against element size, with a reference slope.
+
+    Parameters
+    ----------
+    sizes : array_like
+        Element sizes ``h`` [m].
+    errors : dict of str to array_like
+        Relative errors [-] (any sign) per quantity, one per size; drawn as ``100 |e|`` [%].
+    order : float
+        Slope of the dashed reference line, through the last point of the first series.
+    ax : matplotlib.axes.Axes, optional
+    ylabel : str
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 4))
+    h = np.asarray(sizes, dtype=float)
+    for (label, e), marker in zip(errors.items(), "osd^v<>", strict=False):
+        ax.loglog(h, 100 * np.abs(np.asarray(e, dtype=float)), marker + "-", label=label)
+    first = 100 * np.abs(np.asarray(next(iter(errors.values())), dtype=float))
+    ax.loglog(h, first[-1] * (h / h[-1]) ** order, "k--", lw=0.8, label=f"slope {order:g}")
+    ax.set_xlabel("element size h [m]")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def plot_modes(bridge, n: int = 4, kind: str = "surface", n_cols: int = 2):
+    """The first ``n`` mode shapes of a bridge (:func:`plot_mode`), titled with their type.
+
+    Parameters
+    ----------
+    bridge : bvi_nb.bridges.Bridge
+    n : int
+        Number of modes.
+    kind : {"surface", "contour"}
+    n_cols : int
+        Panels per row.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from . import bridges
+
+    n_rows = -(-int(n) // n_cols)
+    fig = plt.figure(figsize=(6 * n_cols, 3.5 * n_rows))
+    for i in range(int(n)):
+        kw = {"projection": "3d"} if kind == "surface" and bridge.kind != "beam" else {}
+        ax = fig.add_subplot(n_rows, n_cols, i + 1, **kw)
+        plot_mode(bridge, i, ax=ax, kind=kind)
+        ax.set_title(f"{ax.get_title()}, {bridges.classify_mode(bridge, i)}", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def plot_damping_laws(models: dict, n_modes: int = 30, ax=None) -> plt.Axes:
+    """Damping ratio [%] against frequency [Hz] of Rayleigh-damped models, with their modes.
+
+    Parameters
+    ----------
+    models : dict of str to bvi_nb.bridges.Bridge
+        Models (same mesh, different damping), labelled by their key.
+    n_modes : int
+        Modes drawn as dots; the curve spans 1 Hz to the highest of them.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.5))
+    first = next(iter(models.values()))
+    f_modes = first.frequencies(n_modes)
+    f_curve = np.linspace(1.0, f_modes[-1], 400)
+    for i, (name, model) in enumerate(models.items()):
+        ax.plot(f_curve, 100 * model.damping_law(f_curve), color=f"C{i}", lw=1, label=name)
+        ax.plot(model.frequencies(n_modes), 100 * model.damping_ratios(n_modes), "o", ms=3,
+                color=f"C{i}")
+    ax.set_xlabel("natural frequency f [Hz]")
+    ax.set_ylabel("damping ratio [%]")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return ax
