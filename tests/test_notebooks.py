@@ -25,7 +25,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-CHAPTERS = {"01_roughness"}
+CHAPTERS = {"01_roughness", "02_bridge_model"}
 FRAME = ("Aims", "Theory", "Practice", "Discussion", "Exercises", "References")
 MIN_EXERCISES = 3
 MEDIAN_LINES, MAX_LINES = 5, 15
