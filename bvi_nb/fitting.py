@@ -58,7 +58,13 @@ __all__ = [
     "fit_lognormal",
     "compare_fits",
     "ks_critical_value",
+    "tied_models",
+    "AIC_TIE",
 ]
+
+#: AIC differences below this are ties: the data do not prefer either model (Burnham &
+#: Anderson 2002, section 2.6: models within 2 of the best have substantial support).
+AIC_TIE = 2.0
 
 #: Minimum number of samples for :func:`fit_double_lognormal` (and :func:`compare_fits`).
 MIN_SAMPLES_MIXTURE = 10
@@ -801,3 +807,30 @@ def ks_critical_value(
     resampled = np.quantile(stats_ks[rng.integers(0, stats_ks.size, (200, stats_ks.size))],
                             1.0 - level, axis=1)
     return critical, float(np.std(resampled, ddof=1))
+
+
+def tied_models(comparison: FitComparison, criterion: str = "aic",
+                margin: float = AIC_TIE) -> tuple[str, ...]:
+    """The applicable models within ``margin`` of the best by ``criterion``, best first.
+
+    With ``criterion="aic"`` and the default margin, the models the data cannot tell apart
+    from the best one (AIC differences below 2 are ties); a single name when the best is
+    clearly best.
+
+    Parameters
+    ----------
+    comparison : FitComparison
+        From :func:`compare_fits`.
+    criterion : {"aic", "bic", "ks"}
+    margin : float
+        Largest difference to the best value that still counts as a tie (> 0), in the
+        criterion's units (dimensionless).
+    """
+    if criterion not in ("aic", "bic", "ks"):
+        raise ValueError(f"criterion must be 'aic', 'bic' or 'ks', got {criterion!r}")
+    margin = validation.positive("margin", margin)
+    ok = sorted((r for r in comparison if r["applicable"] and np.isfinite(r[criterion])),
+                key=lambda r: r[criterion])
+    if not ok:
+        raise ValueError("no applicable model")
+    return tuple(r["model"] for r in ok if r[criterion] - ok[0][criterion] < margin)

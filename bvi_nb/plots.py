@@ -749,3 +749,42 @@ def plot_damping_laws(models: dict, n_modes: int = 30, ax=None) -> plt.Axes:
     ax.grid(alpha=0.3)
     ax.legend()
     return ax
+
+
+def plot_qq(samples, models: dict, ax=None, title: str | None = None) -> plt.Axes:
+    """Q-Q plot: sorted samples against each model's quantiles at ``(i - 0.5) / n``.
+
+    Points on the dashed 1:1 line mean the model reproduces the sample's distribution; a
+    bend in the tails shows where it does not.
+
+    Parameters
+    ----------
+    samples : array_like
+        The data, e.g. the DAFs of one case at one node [-].
+    models : dict of str to distribution
+        Fitted distributions with a vectorised ``ppf`` (e.g. :class:`bvi_nb.fitting.
+        DoubleLogNormal`, or the ``dist`` of a :func:`bvi_nb.fitting.compare_fits` row).
+    ax : matplotlib.axes.Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    x = np.sort(np.asarray(samples, dtype=float).ravel())
+    if x.size < 2:
+        raise ValueError(f"samples must hold at least 2 values, got {x.size}")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(4.5, 4.5))
+    q = (np.arange(1, x.size + 1) - 0.5) / x.size
+    for (label, dist), marker in zip(models.items(), "os^dv<>", strict=False):
+        ax.plot(np.asarray(dist.ppf(q), dtype=float), x, marker, ms=2.5, mfc="none",
+                mew=0.7, label=label)
+    ax.plot([x[0], x[-1]], [x[0], x[-1]], "k--", lw=0.8, label="1:1")
+    ax.set_xlabel("model quantile [-]")
+    ax.set_ylabel("sample quantile [-]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    if title:
+        ax.set_title(title)
+    return ax

@@ -191,3 +191,15 @@ def test_fig_sd_along_span():
     plots.plot_sd_along_span({"a": _mc(1.0, 1), "b": _mc(1.5, 2)}, span=26.29, speed=10.0,
                              edges=np.linspace(0, 26.29, 11), axes=axes[:, 0])
     return fig
+
+
+@compare
+def test_fig_qq():
+    from bvi_nb.fitting import DoubleLogNormal, LogNormalFit
+
+    mixture = DoubleLogNormal(weight=[0.4, 0.6], mu=[0.1, 0.2], sigma=[0.03, 0.05])
+    single = LogNormalFit(mu=0.16, sigma=0.07)
+    samples = mixture.ppf((np.arange(1, 201) - 0.5) / 200) * (1 + 0.01 * np.sin(np.arange(200)))
+    fig, ax = _small(4, 4)
+    plots.plot_qq(samples, {"DLN": mixture, "LN": single}, ax=ax[0, 0])
+    return fig

@@ -500,3 +500,21 @@ def test_bootstrap_ks_critical_value_is_below_the_tabulated_one():
                        (dict(level=0.0), "level"), (dict(level=0.5), "level")):
         with pytest.raises(ValueError, match=match):
             fitting.ks_critical_value(fit, 400, **bad)
+
+
+def test_tied_models_are_those_within_two_aic_of_the_best():
+    from bvi_nb.fitting import FitComparison, tied_models
+
+    def row(model, aic, ks, applicable=True):
+        return dict(model=model, n_params=2, loglik=-aic / 2, aic=aic, bic=aic, ks=ks,
+                    applicable=applicable, note="", dist=None)
+
+    comp = FitComparison(rows=(row("A", 10.0, 0.03), row("B", 11.9, 0.02),
+                               row("C", 12.0, 0.05), row("D", 5.0, 0.01, applicable=False)))
+    assert tied_models(comp) == ("A", "B")  # C is 2.0 above: not a tie; D not applicable
+    assert tied_models(comp, margin=0.5) == ("A",)
+    assert tied_models(comp, criterion="ks", margin=0.015) == ("B", "A")
+    with pytest.raises(ValueError, match="criterion must be"):
+        tied_models(comp, criterion="loglik")
+    with pytest.raises(ValueError, match="margin"):
+        tied_models(comp, margin=0.0)

@@ -102,3 +102,20 @@ def test_plot_damping_laws_dots_are_the_modal_ratios():
     np.testing.assert_allclose(dots_b.get_xdata(), b.frequencies(5))
     np.testing.assert_allclose(dots_b.get_ydata(), 100 * b.damping_ratios(5))
     np.testing.assert_allclose(curve_a.get_ydata(), 100 * a.damping_law(curve_a.get_xdata()))
+
+
+def test_plot_qq_points_are_model_quantiles_against_sorted_samples():
+    from types import SimpleNamespace
+
+    from scipy import stats
+
+    x = np.array([3.0, 1.0, 2.0, 4.0])
+    exact = SimpleNamespace(ppf=lambda q: stats.norm.ppf(q, loc=2.5, scale=1.0))
+    ax = plots.plot_qq(x, {"normal": exact})
+    points, one_to_one = ax.get_lines()
+    np.testing.assert_allclose(points.get_ydata(), [1.0, 2.0, 3.0, 4.0])
+    np.testing.assert_allclose(points.get_xdata(),
+                               stats.norm.ppf([0.125, 0.375, 0.625, 0.875], loc=2.5))
+    np.testing.assert_allclose(one_to_one.get_xdata(), [1.0, 4.0])
+    with pytest.raises(ValueError, match="at least 2 values"):
+        plots.plot_qq([1.0], {"normal": exact})
