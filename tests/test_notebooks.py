@@ -25,7 +25,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-CHAPTERS = {"01_roughness", "02_bridge_model"}
+CHAPTERS = {"01_roughness", "02_bridge_model", "05_daf_fitting"}
 FRAME = ("Aims", "Theory", "Practice", "Discussion", "Exercises", "References")
 MIN_EXERCISES = 3
 MEDIAN_LINES, MAX_LINES = 5, 15
@@ -66,11 +66,13 @@ def frame_problems(nb) -> list[str]:
                     current = None
                 elif level == 3 and sections and sections[-1].startswith("Exercises") \
                         and text.startswith("Exercise"):
-                    current = {"title": text, "solutions": 0, "executed": True}
+                    current = {"title": text, "solutions": 0, "executed": True,
+                               "shown": False}
                     exercises.append(current)
         elif current is not None and "solution" in cell.metadata.get("tags", []):
             current["solutions"] += 1
-            current["executed"] &= cell.execution_count is not None and bool(cell.outputs)
+            current["executed"] &= cell.execution_count is not None
+            current["shown"] |= bool(cell.outputs)
     problems = []
     found = [next((s for s in sections if s.split()[0].rstrip(":") == name), None)
              for name in FRAME]
@@ -86,6 +88,8 @@ def frame_problems(nb) -> list[str]:
             problems.append(f"{ex['title']!r} has no code cell tagged 'solution'")
         elif not ex["executed"]:
             problems.append(f"{ex['title']!r}: a solution cell is not executed")
+        elif not ex["shown"]:
+            problems.append(f"{ex['title']!r}: no solution cell shows a result")
     return problems
 
 
@@ -127,6 +131,13 @@ def test_frame_check_accepts_the_frame_and_names_what_is_missing():
     nb = _full_frame()
     nb.cells[0], nb.cells[1] = nb.cells[1], nb.cells[0]
     assert frame_problems(nb) == [f"sections not in the order {FRAME}"]
+    nb = _full_frame()
+    silent = _solution()
+    silent.outputs = []
+    nb.cells.insert(6, silent)  # a second, silent solution cell of exercise 1: fine
+    assert frame_problems(nb) == []
+    nb.cells[7] = silent  # exercise 1's solutions now show nothing
+    assert frame_problems(nb) == ["'Exercise 1': no solution cell shows a result"]
     nb = _full_frame()
     nb.cells.insert(-1, _md("### Exercise 4"))  # an exercise without its solution
     assert frame_problems(nb) == ["'Exercise 4' has no code cell tagged 'solution'"]
