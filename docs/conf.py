@@ -45,6 +45,9 @@ exclude_patterns = ["_build", "**.ipynb_checkpoints", "_ext"]
 nb_execution_mode = "off"
 nb_custom_formats = {".ipynb": "bvi_course.read_course_notebook"}
 nb_merge_streams = True
+# text/markdown outputs (tables, math from IPython.display.Markdown) parsed as MyST, not
+# plain CommonMark (which has neither tables nor $...$)
+nb_render_markdown_format = "myst"
 myst_enable_extensions = ["dollarmath", "amsmath"]
 
 # --- API page ---

@@ -112,7 +112,12 @@ def test_every_notebook_readme_and_module_has_a_page(site):
         nb = nbformat.read(nb_path, as_version=4)
         n_images = sum("image/png" in o.get("data", {}) for c in nb.cells
                        if c.cell_type == "code" for o in c.outputs)
-        assert len(_soup(page).select("article img")) >= n_images, page
+        soup = _soup(page)
+        assert len(soup.select("article img")) >= n_images, page
+        # Markdown tables printed by cells (IPython.display.Markdown) render as tables
+        n_tables = sum("\n|---" in o.get("data", {}).get("text/markdown", "")
+                       for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+        assert len(soup.select("div.cell_output table")) >= n_tables, page
     assert "bvi-nb paper" in _soup(site / "readme.html").get_text()
     for module in MODULES:  # a new module needs docs/api/<module>.rst
         page = site / "api" / f"{module}.html"
