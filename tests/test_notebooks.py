@@ -93,6 +93,24 @@ def frame_problems(nb) -> list[str]:
     return problems
 
 
+def math_line_breaks(nb) -> list[str]:
+    """Markdown lines that start with ``+``, ``-``, ``*`` or ``1.`` inside inline ``$...$``.
+
+    Markdown reads such a line as a list item and breaks the formula on the site; start the
+    line with a symbol instead, or use display math.
+    """
+    found = []
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type != "markdown":
+            continue
+        inside = False
+        for line in cell.source.splitlines():
+            if inside and re.match(r"\s*([-+*]|\d+[.)])\s", line):
+                found.append(f"cell {i}: {line.strip()[:40]!r}")
+            inside ^= len(re.findall(r"(?<![$\\])\$(?!\$)", line)) % 2 == 1
+    return found
+
+
 # --- the checks themselves, on small made-up notebooks ---
 
 
@@ -143,6 +161,11 @@ def test_frame_check_accepts_the_frame_and_names_what_is_missing():
     assert frame_problems(nb) == ["'Exercise 4' has no code cell tagged 'solution'"]
 
 
+def test_math_line_breaks_flags_list_markers_inside_inline_math():
+    bad = _nb(_md("a $x = 1\n+ 2$ b"), _md("$y\n- z$"), _md("$$a\n+ b$$"), _md("$u$\n- item"))
+    assert math_line_breaks(bad) == ["cell 0: '+ 2$ b'", "cell 1: '- z$'"]
+
+
 def test_code_lines_count_non_blank_lines_of_code_cells_only():
     nb = _nb(_md("a\nb\nc"), nbformat.v4.new_code_cell("a = 1\n\n  \nb = 2\n"),
              nbformat.v4.new_code_cell(""))
@@ -181,6 +204,12 @@ def test_strip_script_check_mode_reports_and_fails(tmp_path, capsys):
 def test_chapter_frame(path):
     problems = frame_problems(nbformat.read(path, as_version=4))
     assert not problems, f"{path.name}: " + "; ".join(problems)
+
+
+@pytest.mark.parametrize("path", _chapters())
+def test_no_list_marker_breaks_inline_math(path):
+    found = math_line_breaks(nbformat.read(path, as_version=4))
+    assert not found, f"{path.name}: a line inside $...$ starts like a list item: {found}"
 
 
 @pytest.mark.parametrize("path", _chapters())
