@@ -1,0 +1,97 @@
+"""Exact response statistics (bvi_nb.moments) against closed forms and Monte Carlo."""
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from bvi_nb import bridges, moments, montecarlo, roughness
+from bvi_nb.roughness import HondaPSD
+from bvi_nb.vehicles import GRAVITY, Oscillator
+
+#: 1.59 Hz, 12.5 % damping: the transient decays as exp(-1.25 t/s).
+SDOF = Oscillator(mass=1e4, damping=2.5e4, stiffness=1e6)
+
+
+def test_quadrature_weights_integrate_the_psd():
+    psd = HondaPSD(a=1e-6)
+    nodes = np.linspace(psd.f_min, psd.f_max, 17)
+    w = moments.trapezoid_weights(psd, nodes)
+    assert np.sum(w) == pytest.approx(psd.variance(), rel=1e-9)
+    # a linear |H|^2 = f is integrated exactly: integral a f^(1-b) df in closed form
+    exact = psd.a * (psd.f_max**(2 - psd.b) - psd.f_min**(2 - psd.b)) / (2 - psd.b)
+    assert np.sum(w * nodes) == pytest.approx(exact, rel=1e-9)
+
+
+def test_sdof_on_a_rigid_deck_has_the_stationary_force_variance():
+    """Spring + damper force ``m (g + u'')`` of a base-excited SDOF after its transient.
+
+    The deck (20 Hz, 1e8 kg/m) deflects ~6e-9 m under the vehicle against mm of roughness,
+    so the oscillator rides the road: ``H_F(w) = m w^2 (k + i c w)/(k - m w^2 + i c w)``
+    with ``w = 2 pi v f``; ``Var F = integral |H_F|^2 G df`` (scipy quad, separately).
+    """
+    deck = bridges.beam(length=20.0, EI=2.6e15, mass_per_length=1e8, n_elements=8)
+    psd = HondaPSD(a=1e-6, f_max=1.0)  # v f_max = 10 Hz: 100 steps per period at dt=1 ms
+    speed = 10.0
+    st = moments.response_statistics(deck, SDOF, psd, speed=speed, approach=40.0,
+                                     n_modes=1, dt=1e-3, rtol=1e-4)
+    m, c, k = SDOF.mass, SDOF.damping, SDOF.stiffness
+
+    def integrand(f):
+        w = 2 * np.pi * speed * f
+        return abs(m * w**2 * (k + 1j * c * w) / (k - m * w**2 + 1j * c * w))**2 * psd(f)
+
+    resonance = np.sqrt(k / m) / (2 * np.pi * speed)
+    var, _ = quad(integrand, psd.f_min, psd.f_max, points=[resonance], limit=200,
+                  epsabs=0.0, epsrel=1e-10)
+    late = st.t > 4.0  # 4 s of approach: the transient's variance is down to exp(-10)
+    # observed 3.8e-5 (Newmark at 100 steps per period, deck flexibility); bound ~4x
+    np.testing.assert_allclose(st.tyre_force_std[late, 0]**2, var, rtol=1.5e-4)
+    np.testing.assert_allclose(st.tyre_force_mean[:, 0], m * GRAVITY, rtol=1e-7)
+    assert st.converged and st.n_marches == 2 * st.frequencies.size
+
+
+L = 20.0
+VEHICLE = Oscillator(mass=1e4, damping=4e4, stiffness=1e7)
+OPTIONS = dict(speed=15.0, points=[(L / 2, 0.0), (0.2 * L, 0.0)], n_modes=6)
+
+
+@pytest.fixture(scope="module")
+def beam():
+    return bridges.beam(L, 2.5e10, 1e4, 16, damping_ratio=0.02)
+
+
+@pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
+def test_exact_std_agrees_with_monte_carlo_at_every_step(beam):
+    """Within 3 standard errors at all 1321 steps, and the mean within 4.
+
+    SE of a sample SD for a Gaussian response: ``sigma / sqrt(2 (n - 1))``. The
+    random-phase response is a sum of ~5000 independent cosines: its kurtosis is
+    ``3 - 1.5 sum a^4 / (sum a^2)^2 <= 3`` (platykurtic), so the Gaussian SE is an upper
+    bound of the true one. Observed worst |z| over the history for seeds 1, 2, 3:
+    2.92, 1.31, 2.83 (the history is a sup over many correlated steps).
+    """
+    psd = roughness.honda("damaged")
+    n = 2000
+    st = moments.response_statistics(beam, VEHICLE, psd, dx=0.1, **OPTIONS)
+    mc = montecarlo.run(beam, VEHICLE, psd, n_samples=n, seed=1, progress=False, dx=0.1,
+                        **OPTIONS)
+    np.testing.assert_array_equal(st.t, mc.t)
+    np.testing.assert_allclose(st.mean, mc.smooth, rtol=0, atol=1e-15)
+    live = st.std > 0
+    z_std = (mc.std - st.std)[live] / (st.std[live] / np.sqrt(2 * (n - 1)))
+    assert np.max(np.abs(z_std)) < 3.0
+    z_mean = (mc.mean - st.mean)[live] / (st.std[live] / np.sqrt(n))
+    assert np.max(np.abs(z_mean)) < 4.0
+    assert st.converged and st.change < 1e-3
+
+
+def test_unilateral_contact_is_refused(beam):
+    with pytest.raises(ValueError, match="superposition needs a model linear"):
+        moments.response_statistics(beam, VEHICLE, roughness.honda("good"), speed=10.0,
+                                    contact="unilateral")
+
+
+def test_coarse_dx_is_refused(beam):
+    with pytest.raises(ValueError, match="does not resolve f_max"):
+        moments.response_statistics(beam, VEHICLE, roughness.honda("good"), speed=10.0,
+                                    dx=0.2)
