@@ -95,3 +95,37 @@ def test_coarse_dx_is_refused(beam):
     with pytest.raises(ValueError, match="does not resolve f_max"):
         moments.response_statistics(beam, VEHICLE, roughness.honda("good"), speed=10.0,
                                     dx=0.2)
+
+
+@pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
+def test_two_tracks_with_isotropic_coherence_agree_with_sampled_tracks():
+    """Cross term ``2 rho Re(H_L conj H_R)`` against tracks of ``sample_tracks``.
+
+    A rolling truck on a beam: the deck feels the sum of the left and right tyre forces,
+    so the coherence changes its SD by up to 20 % (independent tracks against isotropic).
+    Bound 4 SE (Gaussian ``sigma/sqrt(2(n-1))``) over 5 x 916 correlated values (observed
+    worst 3.3); the independent-track SD is further than 6 SE from the same samples.
+    """
+    from bvi_nb.simulate import crossing
+    from bvi_nb.vehicles import two_axle_truck
+
+    beam = bridges.beam(25.0, 2.5e10, 1.0e4, 20, damping_ratio=0.02)
+    truck = two_axle_truck(roll=True)
+    psd = roughness.honda("damaged", f_max=1.5)
+    kw = dict(speed=20.0, n_modes=4, points=[(12.5, 0.0)])
+    exact = moments.response_statistics(beam, truck, psd, coherence="isotropic", **kw)
+    n = 1000
+    tracks = roughness.sample_tracks(psd, track=2.0, coherence="isotropic", length=30.5,
+                                     dx=0.05, n_samples=n, seed=3)
+    mc = crossing(beam, truck, profile=tracks, dt=exact.t[1] - exact.t[0], **kw)
+
+    def worst_z(sd_exact, samples):
+        live = sd_exact > 1e-6 * sd_exact.max()  # t = 0: rounding (static start)
+        sd = samples.std(axis=0, ddof=1)
+        return np.max(np.abs(sd - sd_exact)[live] / sd_exact[live]) * np.sqrt(2 * (n - 1))
+
+    assert worst_z(exact.std, mc.displacement) < 4.0
+    assert worst_z(exact.tyre_force_std, mc.tyre_force) < 4.0
+    independent = moments.response_statistics(beam, truck, psd, coherence="independent",
+                                              n_frequencies=129, **kw)
+    assert worst_z(independent.std, mc.displacement) > 6.0
