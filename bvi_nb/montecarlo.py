@@ -466,6 +466,7 @@ def run(
     checkpoint: str | os.PathLike | None = None,
     contact: str = "linear",
     coherence=None,
+    method: str = "march",
 ) -> MonteCarloResult:
     """Monte Carlo of a crossing over ``n_samples`` random roughness profiles.
 
@@ -511,6 +512,14 @@ def run(
         tracks by :func:`bvi_nb.roughness.sample_tracks` with this coherence, for the
         widest wheel track of the vehicles (the left track is the same profile as with
         ``None``).
+    method : {"march", "superposition"}
+        ``"march"``: every sample is marched. ``"superposition"`` (linear contact only):
+        the response to every harmonic of the series of
+        :func:`bvi_nb.roughness.sample` is marched once and each sample is formed from
+        its own phases (:mod:`bvi_nb.superposition`): the same samples as the march, to
+        rounding, for ``2 K`` marches (``4 K`` with two tracks; ``K`` series terms in the
+        band) plus one product per sample. In this process only (no ``executor`` or
+        ``checkpoint``); ``chunk_size`` is not used.
 
     Returns
     -------
@@ -527,13 +536,14 @@ def run(
     if n_terms is not None:
         n_terms = validation.count("n_terms", n_terms, minimum=2)
     _check_psd(psd)
+    _check_method(method, contact, executor, checkpoint)
     if isinstance(executor, str):
         with _named_executor(executor) as pool:
             return run(bridge, vehicle, psd, n_samples=n_samples, seed=seed, speed=speed,
                        lane_y=lane_y, nodes=nodes, points=points, dt=dt, n_modes=n_modes,
                        chunk_size=chunk_size, executor=pool, progress=progress,
                        approach=approach, dx=dx, n_terms=n_terms, checkpoint=checkpoint,
-                       contact=contact, coherence=coherence)
+                       contact=contact, coherence=coherence, method=method)
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise ValueError(f"executor must be a concurrent.futures.Executor, 'processes', "
                          f"'none' or None, got {executor!r}")
@@ -566,6 +576,8 @@ def run(
         "bvi_nb_version": __version__,
         "numpy_version": np.__version__,
     }
+    if method != "march":  # march runs keep their fingerprints and checkpoints
+        inputs["method"] = method
     inputs["fingerprint"] = fingerprint(bridge, vehicle, psd, inputs, smooth.n_modes
                                         if n_modes is not None else None)
     _check_run_memory(n_samples, chunk_size, smooth, path_length, dx, n_terms, psd, vehicle)
@@ -598,7 +610,10 @@ def run(
             _save_checkpoint(ckpt, inputs, acc, daf, done, lift_off)
 
     try:
-        if executor is None:
+        if method == "superposition":
+            _superpose(bridge, vehicle, psd, smooth, crossing_kwargs, path_length, dx,
+                       n_terms, seed, n_samples, coherence, track, consume, bar)
+        elif executor is None:
             for task in tasks:
                 consume(*_run_chunk(task))
                 if bar is not None:
@@ -628,6 +643,36 @@ def run(
         smooth=smooth.displacement[0], smooth_daf=smooth.daf()[0], static=smooth.static,
         output_labels=smooth.output_labels, inputs=inputs, lift_off=lift_off,
     )
+
+
+def _check_method(method: str, contact: str, executor, checkpoint) -> None:
+    if method not in ("march", "superposition"):
+        raise ValueError(f"method must be 'march' or 'superposition', got {method!r}")
+    if method == "superposition":
+        if contact != "linear":
+            raise ValueError(f"method='superposition' needs contact='linear' (a model linear "
+                             f"in the roughness), got contact={contact!r}")
+        if checkpoint is not None or executor not in (None, "none"):
+            raise ValueError("method='superposition' runs in this process: pass neither "
+                             "executor nor checkpoint")
+
+
+def _superpose(bridge, vehicle, psd, smooth, crossing_kwargs, path_length, dx, n_terms,
+               seed, n_samples, coherence, track, consume, bar) -> None:
+    """Feed ``consume`` the samples of :mod:`bvi_nb.superposition`, block by block."""
+    from .superposition import basis, samples
+
+    b = basis(bridge, vehicle, psd, crossing_kwargs=crossing_kwargs, smooth=smooth,
+              path_length=path_length, dx=dx, n_terms=n_terms, coherence=coherence,
+              track=track)
+    static_peak = np.max(np.abs(smooth.static), axis=0)
+    n_out = smooth.displacement.shape[2]
+    for start, disp, tyre in samples(b, seed=int(seed), first=0, count=n_samples,
+                                     n_outputs=n_out):
+        consume(start, disp, np.max(np.abs(disp), axis=1) / static_peak,
+                np.mean(tyre < 0, axis=1))
+        if bar is not None:
+            bar.update(len(disp))
 
 
 def _save_checkpoint(path: Path, inputs: dict, acc: _Welford, daf: np.ndarray,
