@@ -69,7 +69,7 @@ from . import validation
 from .roughness import Profiles, TrackProfiles, _check_psd, _waviness, isotropic_coherence
 from .simulate import TensileContactWarning, crossing
 
-__all__ = ["ResponseStatistics", "response_statistics", "harmonic_responses",
+__all__ = ["ResponseStatistics", "response_statistics", "basis_responses", "harmonic_responses",
            "trapezoid_weights", "track_coherence"]
 
 #: Nodes of the first frequency grid of the refinement.
@@ -172,10 +172,11 @@ def _harmonic_rows(f: np.ndarray, is_sin: np.ndarray, x: np.ndarray
     return np.where(flip, sin, cos), np.where(flip, k * cos, -k * sin)
 
 
-def harmonic_responses(bridge, vehicle, crossing_kwargs: dict, smooth, f: np.ndarray,
-                       x: np.ndarray, f_max: float, side: str | None = None,
-                       batch: int = BASIS_BATCH) -> np.ndarray:
-    """Deviation from the smooth response for unit harmonic roughness inputs.
+def basis_responses(bridge, vehicle, crossing_kwargs: dict, smooth, x: np.ndarray,
+                    rows: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], n_rows: int,
+                    f_max: float, side: str | None = None,
+                    batch: int = BASIS_BATCH) -> np.ndarray:
+    """Deviation from the smooth response for deterministic roughness inputs, batched.
 
     Parameters
     ----------
@@ -186,17 +187,50 @@ def harmonic_responses(bridge, vehicle, crossing_kwargs: dict, smooth, f: np.nda
         contact), as :func:`bvi_nb.montecarlo._plan` builds them.
     smooth : Crossing
         The smooth-surface crossing with the same arguments.
-    f : ndarray (n_f,)
-        Spatial frequencies [cycle/m].
     x : ndarray (M,)
         Profile grid [m] (read from ``x[0]`` as the solver does).
+    rows : callable
+        ``rows(index)`` returns the elevation [m] and slope [-] of inputs ``index``,
+        shape (len(index), M) each.
+    n_rows : int
+        Number of inputs.
     f_max : float
         Highest roughness frequency [cycle/m] declared to the solver's time-step check.
     side : {None, "left", "right"}
-        ``None``: every wheel reads the harmonic; ``"left"``/``"right"``: only the wheels
+        ``None``: every wheel reads the input; ``"left"``/``"right"``: only the wheels
         of that track read it (the other track smooth).
     batch : int
-        Harmonic inputs per batched march.
+        Inputs per batched march.
+
+    Returns
+    -------
+    ndarray (n_rows, nt, n_outputs + n_wheels)
+        Displacement [m per unit input] then tyre force [N per unit input].
+    """
+    base = np.concatenate([smooth.displacement[0], smooth.tyre_force[0]], axis=1)
+    out = np.empty((n_rows,) + base.shape)
+    for s0 in range(0, n_rows, batch):
+        idx = np.arange(s0, min(s0 + batch, n_rows))
+        elevation, slope = rows(idx)
+        profile = Profiles(x, elevation, slope, f_max=f_max)
+        if side is not None:
+            zero = Profiles(x, np.zeros_like(elevation), np.zeros_like(slope), f_max=f_max)
+            profile = (TrackProfiles(profile, zero, 1.0) if side == "left"
+                       else TrackProfiles(zero, profile, 1.0))
+        with warnings.catch_warnings():  # unit inputs pull any tyre: irrelevant here
+            warnings.simplefilter("ignore", TensileContactWarning)
+            res = crossing(bridge, vehicle, profile=profile, **crossing_kwargs)
+        out[idx] = np.concatenate([res.displacement, res.tyre_force], axis=2) - base
+    return out
+
+
+def harmonic_responses(bridge, vehicle, crossing_kwargs: dict, smooth, f: np.ndarray,
+                       x: np.ndarray, f_max: float, side: str | None = None,
+                       batch: int = BASIS_BATCH) -> np.ndarray:
+    """Deviation from the smooth response for unit harmonic roughness inputs.
+
+    Arguments as for :func:`basis_responses`, with ``f`` (n_f,) the spatial frequencies
+    [cycle/m] of the inputs ``cos(2 pi f x)`` and ``sin(2 pi f x)``.
 
     Returns
     -------
@@ -204,22 +238,12 @@ def harmonic_responses(bridge, vehicle, crossing_kwargs: dict, smooth, f: np.nda
         ``[0]`` for ``cos(2 pi f x)``, ``[1]`` for ``sin``; displacement [m per m of
         roughness] then tyre force [N per m].
     """
-    base = np.concatenate([smooth.displacement[0], smooth.tyre_force[0]], axis=1)
-    out = np.empty((2 * f.size,) + base.shape)
-    rows = np.arange(2 * f.size)
-    for s0 in range(0, rows.size, batch):
-        idx = rows[s0:s0 + batch]
-        elevation, slope = _harmonic_rows(f[idx % f.size], idx >= f.size, x)
-        profile = Profiles(x, elevation, slope, f_max=f_max)
-        if side is not None:
-            zero = Profiles(x, np.zeros_like(elevation), np.zeros_like(slope), f_max=f_max)
-            profile = (TrackProfiles(profile, zero, 1.0) if side == "left"
-                       else TrackProfiles(zero, profile, 1.0))
-        with warnings.catch_warnings():  # unit (1 m) harmonics pull any tyre: irrelevant
-            warnings.simplefilter("ignore", TensileContactWarning)
-            res = crossing(bridge, vehicle, profile=profile, **crossing_kwargs)
-        out[idx] = np.concatenate([res.displacement, res.tyre_force], axis=2) - base
-    return out.reshape((2, f.size) + base.shape)
+    def rows(idx):
+        return _harmonic_rows(f[idx % f.size], idx >= f.size, x)
+
+    out = basis_responses(bridge, vehicle, crossing_kwargs, smooth, x, rows, 2 * f.size,
+                          f_max, side, batch)
+    return out.reshape((2, f.size) + out.shape[1:])
 
 
 def trapezoid_weights(psd, nodes: np.ndarray) -> np.ndarray:

@@ -1,21 +1,27 @@
-"""Monte Carlo by superposition: samples as combinations of marched harmonic responses.
+"""Monte Carlo by superposition: samples as combinations of marched unit-input responses.
 
 With linear contact a sample's response is the smooth response plus a linear function of
-its profile. :func:`bvi_nb.roughness.sample` writes the profile of sample ``k`` as
-``r = sum_n A_n (cos phi_n cos(2 pi f_n x) - sin phi_n sin(2 pi f_n x))`` on the series
-grid ``f_n = n / (2 N dx)`` with the phases ``phi`` of ``SeedSequence(seed)``'s child
-``k``. Marching ``cos(2 pi f_n x)`` and ``sin(2 pi f_n x)`` once for every ``n`` with
-``A_n > 0`` gives the basis ``B`` (rows: harmonics; columns: every step of every output
-and tyre force), and sample ``k`` is ``w = w_smooth + z_k B`` with ``z_k = (A cos phi,
--A sin phi)``: the same sample as the march, to rounding. Two tracks
-(:func:`bvi_nb.roughness.sample_tracks`) add right-track harmonics, with coefficients
-``A (rho cos phi + sqrt(1 - rho^2) cos psi)`` and the same for ``sin``.
+its profile, and the solver reads a profile only through the piecewise-cubic Hermite
+interpolant of its grid values (:meth:`bvi_nb.roughness.Profiles.at`): elevation ``r_m``
+and slope ``r'_m`` at the grid points ``x_m``, ``m = 0 .. M-1``. The interpolant is linear
+in these ``2 M`` numbers, so marching the ``2 M`` unit inputs (one grid value 1, all others
+0: the Hermite basis functions) gives the basis ``B`` (rows: unit inputs; columns: every
+step of every output and tyre force), and the sample with grid values ``z`` is
+``w = w_smooth + z B`` -- the same number as its march, to rounding. The grid values are
+those :func:`bvi_nb.roughness.sample` (or :func:`~bvi_nb.roughness.sample_tracks`, then
+``4 M`` inputs) makes for the sample from its own ``SeedSequence`` child, so the samples
+are the march's samples.
 
-Cost: ``2 K`` single-sample marches for the basis (``4 K`` with two tracks), ``K`` the
-number of series terms inside the PSD band, then one product of ``2 K`` coefficients with
-``B`` per sample (BLAS ``gemm`` in blocks of :data:`BLOCK` samples). Blocks are aligned on
-the absolute sample index and padded with zero rows, so a sample's numbers never depend on
-``n_samples`` or ``chunk_size``.
+Why grid values rather than the ``K`` harmonics of the series: the profile grid only
+covers the path (``M ~ path / dx``, 650 points on the paper's bridge), while the series'
+frequency grid is tied to a long period (``K ~ 5300`` terms in the band): ``2 M`` is 8 times
+fewer marches and 8 times smaller products. (:mod:`bvi_nb.moments` uses harmonics, since
+there the frequency grid is free.)
+
+Cost: ``2 M`` single-sample marches for the basis (``4 M`` with two tracks), then per
+sample its profile (as for the march) and one product of ``2 M`` values with ``B`` (BLAS
+``gemm`` in blocks of :data:`BLOCK` samples). Blocks are aligned on the absolute sample
+index and padded with zero rows, so a sample's numbers never depend on ``n_samples``.
 """
 
 from __future__ import annotations
@@ -23,8 +29,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import validation
-from .moments import harmonic_responses, track_coherence
-from .roughness import _phases, _phases_extra, amplitudes, default_n_terms, frequencies, sample
+from .moments import basis_responses
+from .roughness import default_n_terms, sample, sample_tracks
 
 __all__ = ["BLOCK", "basis", "samples"]
 
@@ -37,48 +43,58 @@ def _two_tracks(coherence) -> bool:
                                           and coherence == "identical")
 
 
+def _unit_rows(n_points: int):
+    """``rows(index)``: unit elevation at node ``i`` (``i < M``), else unit slope."""
+    def rows(idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        elevation = np.zeros((idx.size, n_points))
+        slope = np.zeros((idx.size, n_points))
+        lo = idx < n_points
+        elevation[np.flatnonzero(lo), idx[lo]] = 1.0
+        slope[np.flatnonzero(~lo), idx[~lo] - n_points] = 1.0
+        return elevation, slope
+    return rows
+
+
 def basis(bridge, vehicle, psd, *, crossing_kwargs: dict, smooth, path_length: float,
-          dx: float, n_terms: int | None, coherence=None, track: float | None = None):
-    """Basis responses of every series term of :func:`bvi_nb.roughness.sample`.
+          dx: float, n_terms: int | None, coherence=None, track: float | None = None) -> dict:
+    """Responses to the unit grid values of the profiles of :func:`bvi_nb.roughness.sample`.
 
     Returns
     -------
     dict
-        ``B`` (n_basis, nt * (n_outputs + n_wheels)) [m or N per m of roughness],
-        ``f`` (K,) [cycle/m], ``amp`` (K,) [m], ``keep`` (K,) term indices, ``n_terms``,
-        ``rho`` (K,) or ``None``, ``base`` (nt, n_outputs + n_wheels) smooth response.
+        ``B`` (n_basis, nt * (n_outputs + n_wheels)) [m or N per unit input], ``base``
+        (nt, n_outputs + n_wheels) the smooth response, and the sampling arguments.
     """
     n_terms = default_n_terms(psd, path_length, dx) if n_terms is None else int(n_terms)
     x = sample(psd, length=path_length, dx=dx, n_samples=1, seed=0, n_terms=n_terms).x
-    amp_all = amplitudes(psd, n_terms, dx)
-    keep = np.flatnonzero(amp_all > 0)
-    f = frequencies(n_terms, dx)[keep]
     two = _two_tracks(coherence)
     base = np.concatenate([smooth.displacement[0], smooth.tyre_force[0]], axis=1)
-    n_basis = (4 if two else 2) * keep.size
+    n_basis = (4 if two else 2) * x.size
     validation.check_memory(
-        f"a superposition basis of {n_basis} harmonic responses x {base.size} values",
-        8.0 * n_basis * base.size * 1.5,
-        hint="use method='march', fewer outputs, a shorter n_terms or a coarser dt")
+        f"a superposition basis of {n_basis} unit-input responses x {base.size} values",
+        8.0 * (n_basis + 256) * base.size * 1.2,
+        hint="use method='march', fewer outputs, a shorter path or a coarser dx")
     sides = ("left", "right") if two else (None,)
-    parts = [harmonic_responses(bridge, vehicle, crossing_kwargs, smooth, f, x, psd.f_max,
-                                side).reshape(2 * keep.size, base.size) for side in sides]
-    rho = track_coherence(psd, coherence, f, track) if two else None
-    return {"B": np.vstack(parts) if two else parts[0], "f": f, "amp": amp_all[keep],
-            "keep": keep, "n_terms": n_terms, "rho": rho, "base": base}
+    parts = [basis_responses(bridge, vehicle, crossing_kwargs, smooth, x,
+                             _unit_rows(x.size), 2 * x.size, psd.f_max, side
+                             ).reshape(2 * x.size, base.size) for side in sides]
+    sampling = dict(length=path_length, dx=dx, n_terms=n_terms)
+    if two:
+        sampling.update(track=track, coherence=coherence)
+    return {"B": np.vstack(parts) if two else parts[0], "base": base, "psd": psd,
+            "sampling": sampling, "two_tracks": two}
 
 
 def _coefficients(b: dict, seed: int, start: int, count: int) -> np.ndarray:
-    """Coefficients ``z`` (BLOCK, n_basis) of samples ``start .. start+count-1`` (padded)."""
-    amp, keep, n_terms = b["amp"], b["keep"], b["n_terms"]
-    phi = _phases(seed, start, count, n_terms)[:, keep]
-    parts = [amp * np.cos(phi), -amp * np.sin(phi)]
-    if b["rho"] is not None:
-        psi = _phases_extra(seed, start, count, n_terms)[:, keep]
-        rho = b["rho"]
-        other = np.sqrt(1.0 - rho**2)
-        parts += [amp * (rho * np.cos(phi) + other * np.cos(psi)),
-                  -amp * (rho * np.sin(phi) + other * np.sin(psi))]
+    """Grid values ``z`` (BLOCK, n_basis) of samples ``start .. start+count-1`` (padded)."""
+    kw = dict(n_samples=count, seed=seed, start=start, **b["sampling"])
+    if b["two_tracks"]:
+        tracks = sample_tracks(b["psd"], **kw)
+        parts = [tracks.left.elevation, tracks.left.slope, tracks.right.elevation,
+                 tracks.right.slope]
+    else:
+        profiles = sample(b["psd"], **kw)
+        parts = [profiles.elevation, profiles.slope]
     z = np.zeros((BLOCK, b["B"].shape[0]))
     z[:count] = np.hstack(parts)
     return z
