@@ -108,6 +108,15 @@ class MonteCarloResult:
         """Mean DAF per output, shape (n_outputs,)."""
         return self.daf.mean(axis=0)
 
+    def daf_fractiles(self, probabilities=None, **options):
+        """DAF fractiles per output with bootstrap intervals and the fitted double
+        log-normal's fractiles (:func:`bvi_nb.fractiles.daf_fractiles`; default the
+        50/90/95/99/99.9 % fractiles)."""
+        from .fractiles import FRACTILES, daf_fractiles
+
+        return daf_fractiles(self, FRACTILES if probabilities is None else probabilities,
+                             **options)
+
     def save(self, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
         """Write to ``path`` (``.npz``, no pickles; JSON metadata inside) and return it.
 
