@@ -62,13 +62,18 @@ def beam():
 
 @pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
 def test_exact_std_agrees_with_monte_carlo_at_every_step(beam):
-    """Within 3 standard errors at all 1321 steps, and the mean within 4.
+    """Monte Carlo SD within its sampling error of the exact SD, step by step.
 
     SE of a sample SD for a Gaussian response: ``sigma / sqrt(2 (n - 1))``. The
     random-phase response is a sum of ~5000 independent cosines: its kurtosis is
     ``3 - 1.5 sum a^4 / (sum a^2)^2 <= 3`` (platykurtic), so the Gaussian SE is an upper
-    bound of the true one. Observed worst |z| over the history for seeds 1, 2, 3:
-    2.92, 1.31, 2.83 (the history is a sup over many correlated steps).
+    bound of the true one. Per step, |z| > 3 has probability 0.27 %: at most 1 % of the
+    2 x 1321 values may exceed 3 SE. The worst over all of them is a maximum of 2642
+    correlated values, bounded by Bonferroni's ``Phi^-1(1 - 0.0005 / 2642) = 4.6`` (a
+    0.1 % family-wise level under any dependence). Observed for seeds 1, 2, 3: worst
+    2.92, 1.31, 2.83; on the paper's bridge with 2e4 samples the worst reaches 3.9 while
+    the discrete-series variance agrees with the exact one to 7e-5
+    (:func:`test_exact_variance_equals_the_series_variance_of_the_sampled_profiles`).
     """
     psd = roughness.honda("damaged")
     n = 2000
@@ -77,12 +82,46 @@ def test_exact_std_agrees_with_monte_carlo_at_every_step(beam):
                         **OPTIONS)
     np.testing.assert_array_equal(st.t, mc.t)
     np.testing.assert_allclose(st.mean, mc.smooth, rtol=0, atol=1e-15)
-    live = st.std > 0
+    live = st.std > 1e-6 * st.std.max()
     z_std = (mc.std - st.std)[live] / (st.std[live] / np.sqrt(2 * (n - 1)))
-    assert np.max(np.abs(z_std)) < 3.0
+    assert np.mean(np.abs(z_std) > 3.0) < 0.01
+    assert np.max(np.abs(z_std)) < 4.6
     z_mean = (mc.mean - st.mean)[live] / (st.std[live] / np.sqrt(n))
-    assert np.max(np.abs(z_mean)) < 4.0
+    assert np.max(np.abs(z_mean)) < 4.6
     assert st.converged and st.change < 1e-3
+
+
+def test_exact_variance_equals_the_series_variance_of_the_sampled_profiles(beam):
+    """No sampling: the harmonic quadrature against an independent route.
+
+    :mod:`bvi_nb.superposition` marches unit grid values of the profile (Hermite basis);
+    the covariance of the grid values of :func:`bvi_nb.roughness.sample`'s series
+    (``sum_n A_n^2 / 2 (c_n c_n^T + s_n s_n^T)``, ``c_n`` the grid values of
+    ``cos(2 pi f_n x)``) then gives the variance the Monte Carlo converges to. It differs
+    from the integral only by the series' frequency step ``df = f_min / 64``.
+    """
+    from bvi_nb import superposition
+
+    psd = roughness.honda("damaged")
+    st = moments.response_statistics(beam, VEHICLE, psd, dx=0.1, **OPTIONS)
+    vehicle, kw, length, smooth = montecarlo._plan(beam, VEHICLE, psd, dt=None, lane_y=None,
+                                                   nodes=None, approach=0.0, **OPTIONS)
+    b = superposition.basis(beam, vehicle, psd, crossing_kwargs=kw, smooth=smooth,
+                            path_length=length, dx=0.1, n_terms=None)
+    n_terms = roughness.default_n_terms(psd, length, 0.1)
+    amp = roughness.amplitudes(psd, n_terms, 0.1)
+    f = roughness.frequencies(n_terms, 0.1)[amp > 0]
+    x = roughness.sample(psd, length=length, dx=0.1, n_samples=1, seed=0).x
+    arg, k = 2 * np.pi * np.outer(x, f), 2 * np.pi * f
+    grid = np.hstack([np.vstack([np.cos(arg), -k * np.sin(arg)]),
+                      np.vstack([np.sin(arg), k * np.cos(arg)])])  # (2M, 2K)
+    response = grid.T @ b["B"]  # every harmonic's response, (2K, nt * (n_out + n_wheels))
+    half_power = np.tile(amp[amp > 0]**2 / 2, 2)
+    var = np.einsum("k,kc->c", half_power, response**2).reshape(st.t.size, -1)
+    exact = np.hstack([st.std, st.tyre_force_std])**2
+    peak = exact.max(axis=0)
+    # observed 1.8e-4 of the peak (the series' frequency step and the quadrature's rtol)
+    assert np.max(np.abs(var - exact) / peak) < 5e-4
 
 
 def test_unilateral_contact_is_refused(beam):
