@@ -276,7 +276,12 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
     cases = []
     for (pavement, vehicle), res in results.items():
         cases.append(res.save(stage / "cases" / f"{pavement}_vehicle_{vehicle}.npz").name)
-    rows = study.table1(results)
+    exact = _exact_statistics(args, bridge, presets, results, stage)
+    fractiles = {case: res.daf_fractiles(seed=args.seed,
+                                         fit=res.n_samples >= fitting.MIN_SAMPLES_MIXTURE)
+                 for case, res in results.items()}
+    rows = study.table1(results, fractiles=fractiles,
+                        exact={case: e["statistics"] for case, e in exact.items()})
     study.write_table1_csv(rows, stage / "table1.csv")
     figures = []
 
@@ -328,6 +333,10 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
         "dt_s": {f"{p}/{v}": r.inputs["dt"] for (p, v), r in results.items()},
         "table1": rows,
         "double_lognormal_fits": fits_summary,
+        "daf_fractiles": {f"{p}/vehicle {v}": f.rows() for (p, v), f in fractiles.items()},
+        "exact_statistics": {f"{p}/vehicle {v}": {k: e[k] for k in ("file", "marches",
+                                                                      "seconds", "std_peak_m")}
+                             for (p, v), e in exact.items()},
         "cases": [f"cases/{name}" for name in cases],
         "figures": [f.name for f in figures],
         "versions": {"bvi_nb": __version__, "python": platform.python_version(),
@@ -336,6 +345,33 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
     text = json.dumps(_json_safe(summary), indent=2, allow_nan=False) + "\n"
     (stage / "summary.json").write_text(text)
     return rows
+
+
+def _exact_statistics(args, bridge, presets: dict, results: dict, stage: Path) -> dict:
+    """Exact SD histories of the cases (linear contact, unless ``--no-exact``) to
+    ``cases/<case>_exact.npz`` on each case's Monte Carlo time grid."""
+    from . import moments, paper
+    from .montecarlo import _write_npz
+
+    if not args.exact or args.contact != "linear":
+        return {}
+    out = {}
+    for (pavement, vehicle), res in results.items():
+        start = time.perf_counter()
+        st = moments.response_statistics(
+            bridge, paper.VEHICLES[vehicle], paper.pavement(pavement, presets[pavement]),
+            speed=paper.SPEED, lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES,
+            n_modes=args.n_modes, dt=res.inputs["dt"])
+        name = f"{pavement}_vehicle_{vehicle}_exact.npz"
+        _write_npz(stage / "cases" / name, {
+            "t": st.t, "mean": st.mean, "std": st.std, "tyre_force_mean": st.tyre_force_mean,
+            "tyre_force_std": st.tyre_force_std, "frequencies": st.frequencies,
+            "output_labels": np.array(st.output_labels)})
+        out[(pavement, vehicle)] = {
+            "statistics": st, "file": f"cases/{name}", "marches": st.n_marches,
+            "seconds": round(time.perf_counter() - start, 2),
+            "std_peak_m": dict(zip(st.output_labels, st.std_peak().tolist(), strict=True))}
+    return out
 
 
 def _record_path(args: argparse.Namespace) -> Path:
@@ -461,6 +497,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "'honda' (uncalibrated Honda "
                             f"'{honda_name}'), a Honda condition ('very good', 'good', "
                             "'ordinary', 'damaged') or an ISO 8608 class A-H")
+    p.add_argument("--no-exact", dest="exact", action="store_false",
+                   help="skip the exact response SD (bvi_nb.moments, linear contact only; "
+                        "written as cases/*_exact.npz and in table1.csv)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace results of an earlier run in --out (they stay intact until "
                         "the new ones are complete) and discard checkpoints of an "

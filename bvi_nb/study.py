@@ -34,7 +34,12 @@ CASES: tuple[tuple[str, str], ...] = tuple(
     (pavement, vehicle) for pavement in paper.PAVEMENTS for vehicle in paper.VEHICLES)
 #: Columns of ``table1.csv``.
 TABLE1_COLUMNS = ("pavement", "vehicle", "node", "daf_mean", "daf_std", "paper_daf_mean",
-                  "rel_diff")
+                  "rel_diff", "daf_p95", "daf_p95_low", "daf_p95_high", "daf_p99",
+                  "daf_p99_low", "daf_p99_high", "exact_sd_peak_m")
+#: The fractile columns of ``table1.csv``: (column, probability, field of the fractiles).
+_FRACTILE_COLUMNS = tuple((f"daf_p{p}{suffix}", p / 100, field) for p in (95, 99)
+                          for suffix, field in (("", "value"), ("_low", "low"),
+                                                ("_high", "high")))
 
 
 def run_case(
@@ -108,9 +113,16 @@ def _damping_of(preset: str | None) -> str:
     return preset if preset in paper.PRESETS else "calibrated"
 
 
-def table1(results: dict[tuple[str, str], montecarlo.MonteCarloResult]) -> list[dict]:
+def table1(results: dict[tuple[str, str], montecarlo.MonteCarloResult], *,
+           fractiles: dict | None = None, exact: dict | None = None) -> list[dict]:
     """Rows of Table 1: mean and SD of the DAF per (pavement, vehicle, node), with the
-    paper's value, the smooth-surface DAF and the standard error of our mean."""
+    paper's value, the smooth-surface DAF and the standard error of our mean.
+
+    ``fractiles`` (case -> :class:`bvi_nb.fractiles.DAFFractiles`, with the 95 and 99 %
+    fractiles) adds ``daf_p95``, ``daf_p95_low``/``_high`` (bootstrap interval) and the same
+    for 99 %; ``exact`` (case -> :class:`bvi_nb.moments.ResponseStatistics`) adds the peak of
+    the exact displacement SD ``exact_sd_peak_m`` [m].
+    """
     rows = []
     for (pavement, vehicle), res in results.items():
         paper_values = paper.TABLE1.get((pavement, vehicle))
@@ -127,6 +139,12 @@ def table1(results: dict[tuple[str, str], montecarlo.MonteCarloResult]) -> list[
                 "daf_se": float(daf.std(ddof=1) / np.sqrt(daf.size)),
                 "smooth_daf": float(res.smooth_daf[o]),
             })
+            frac = (fractiles or {}).get((pavement, vehicle))
+            for column, p, attr in _FRACTILE_COLUMNS if frac is not None else ():
+                i = int(np.flatnonzero(np.isclose(frac.probabilities, p))[0])
+                rows[-1][column] = float(getattr(frac, attr)[i, o])
+            if exact is not None and (pavement, vehicle) in exact:
+                rows[-1]["exact_sd_peak_m"] = float(exact[(pavement, vehicle)].std_peak()[o])
     return rows
 
 
@@ -145,7 +163,8 @@ def format_table1(rows: list[dict]) -> str:
 
 
 def write_table1_csv(rows: list[dict], path: str | os.PathLike) -> Path:
-    """Write ``table1.csv`` with :data:`TABLE1_COLUMNS` (DAF rounded to 4 decimals).
+    """Write ``table1.csv`` with :data:`TABLE1_COLUMNS` (DAF rounded to 4 decimals; the
+    fractile and exact-SD columns empty where the rows lack them).
 
     ``rel_diff`` is ``ours / paper - 1`` (empty where the paper gives no value).
     """
@@ -159,7 +178,9 @@ def write_table1_csv(rows: list[dict], path: str | os.PathLike) -> Path:
             writer.writerow([r["pavement"], r["vehicle"], r["node"], f"{r['daf_mean']:.4f}",
                              f"{r['daf_std']:.4f}", "" if paper_value is None else paper_value,
                              "" if paper_value is None
-                             else f"{r['daf_mean'] / paper_value - 1:.4f}"])
+                             else f"{r['daf_mean'] / paper_value - 1:.4f}",
+                             *(f"{r[c]:.4f}" if c in r else "" for c, _, _ in _FRACTILE_COLUMNS),
+                             f"{r['exact_sd_peak_m']:.6e}" if "exact_sd_peak_m" in r else ""])
     return path
 
 

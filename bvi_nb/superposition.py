@@ -85,8 +85,10 @@ def basis(bridge, vehicle, psd, *, crossing_kwargs: dict, smooth, path_length: f
             "sampling": sampling, "two_tracks": two}
 
 
-def _coefficients(b: dict, seed: int, start: int, count: int) -> np.ndarray:
-    """Grid values ``z`` (BLOCK, n_basis) of samples ``start .. start+count-1`` (padded)."""
+def _coefficients(b: dict, seed: int, block_start: int, start: int, count: int
+                  ) -> np.ndarray:
+    """Grid values ``z`` (BLOCK, n_basis) of samples ``start .. start+count-1`` at rows
+    ``start - block_start ..`` of the block of samples ``block_start ..``; zeros elsewhere."""
     kw = dict(n_samples=count, seed=seed, start=start, **b["sampling"])
     if b["two_tracks"]:
         tracks = sample_tracks(b["psd"], **kw)
@@ -96,21 +98,24 @@ def _coefficients(b: dict, seed: int, start: int, count: int) -> np.ndarray:
         profiles = sample(b["psd"], **kw)
         parts = [profiles.elevation, profiles.slope]
     z = np.zeros((BLOCK, b["B"].shape[0]))
-    z[:count] = np.hstack(parts)
+    z[start - block_start:start - block_start + count] = np.hstack(parts)
     return z
 
 
 def samples(b: dict, *, seed: int, first: int, count: int, n_outputs: int):
-    """Yield ``(start, displacement, tyre_force)`` per block of samples ``first..``.
+    """Yield ``(start, displacement, tyre_force)`` for samples ``first .. first+count-1``.
 
-    ``displacement`` is (m, nt, n_outputs) [m], ``tyre_force`` (m, nt, n_wheels) [N].
-    ``first`` must be a multiple of :data:`BLOCK`.
+    ``displacement`` is (m, nt, n_outputs) [m], ``tyre_force`` (m, nt, n_wheels) [N]. The
+    products run on whole blocks of :data:`BLOCK` samples aligned on multiples of
+    ``BLOCK`` (rows outside the request are zero), so a sample's numbers do not depend on
+    ``first`` or ``count``.
     """
-    if first % BLOCK:
-        raise ValueError(f"first must be a multiple of BLOCK={BLOCK}, got {first}")
     nt = b["base"].shape[0]
-    for start in range(first, first + count, BLOCK):
-        m = min(BLOCK, first + count - start)
-        values = _coefficients(b, seed, start, m) @ b["B"]
-        values = values[:m].reshape(m, nt, -1) + b["base"]
+    end = first + count
+    for block_start in range(first - first % BLOCK, end, BLOCK):
+        start = max(first, block_start)
+        m = min(block_start + BLOCK, end) - start
+        values = _coefficients(b, seed, block_start, start, m) @ b["B"]
+        rows = slice(start - block_start, start - block_start + m)
+        values = values[rows].reshape(m, nt, -1) + b["base"]
         yield start, values[:, :, :n_outputs], values[:, :, n_outputs:]

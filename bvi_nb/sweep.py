@@ -31,7 +31,7 @@ from .roughness import Profiles, sample
 from .simulate import crossing, default_dt
 from .vehicles import Placement
 
-__all__ = ["SpeedSweep", "speed_sweep", "speed_parameter"]
+__all__ = ["SpeedSweep", "speed_sweep", "speed_parameter", "ExactSDSweep", "exact_sd_sweep"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -208,3 +208,72 @@ def speed_sweep(
                       mean_daf=mean, smooth_daf=smooth, std_daf=std, output_labels=labels,
                       first_frequency=float(bridge.frequencies(1)[0]),
                       length=float(bridge.length), n_samples=n_samples)
+
+
+@dataclass(frozen=True, eq=False)
+class ExactSDSweep:
+    """Result of :func:`exact_sd_sweep` (SI units).
+
+    Attributes
+    ----------
+    speeds, alpha : ndarray (n_speeds,)
+        Speeds [m/s] and speed parameters ``v / (2 f_1 L)`` [-].
+    std_peak : ndarray (n_speeds, n_outputs)
+        Largest exact SD of the displacement over the crossing [m].
+    std_peak_ratio : ndarray (n_speeds, n_outputs)
+        ``std_peak / max |static|`` [-]: the SD on the DAF's scale.
+    smooth_daf : ndarray (n_speeds, n_outputs)
+        DAF on the smooth surface.
+    n_marches : ndarray (n_speeds,) of int
+        Single-sample marches spent per speed.
+    output_labels : tuple of str
+    """
+
+    speeds: np.ndarray
+    alpha: np.ndarray
+    std_peak: np.ndarray
+    std_peak_ratio: np.ndarray
+    smooth_daf: np.ndarray
+    n_marches: np.ndarray
+    output_labels: tuple[str, ...]
+
+
+def exact_sd_sweep(bridge, vehicle, psd, speeds: Sequence[float], *,
+                   n_modes: int | None = 40, nodes: Sequence[int] | None = None,
+                   lane_y: float | None = None, dx: float = 0.05, rtol: float = 1e-3,
+                   callback=None) -> ExactSDSweep:
+    """The peak of the exact response SD at each output against speed (no sampling).
+
+    One :func:`bvi_nb.moments.response_statistics` per speed (its own converged frequency
+    grid, the default time step for the PSD's cut-off), so the curve has no sampling noise.
+    ``nodes``, ``lane_y`` and ``n_modes`` default as for :func:`speed_sweep`; ``dx`` [m]
+    and ``rtol`` as for ``response_statistics``; ``callback(done, total)`` after each speed.
+    """
+    from .moments import response_statistics
+
+    speeds = np.asarray(speeds, dtype=float).ravel()
+    if speeds.size == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise ValueError(f"speeds must be a non-empty sequence of speeds > 0 m/s, got {speeds}")
+    if nodes is None:
+        nodes = (bridge.n_x // 2 + 1,) if bridge.kind == "beam" else paper.OUTPUT_NODES
+    if lane_y is None and bridge.kind != "beam" and bridge.width >= paper.LANE_Y:
+        lane_y = paper.LANE_Y
+    if n_modes is not None:
+        n_modes = min(int(n_modes), bridge.n_dof)
+    peak, ratio, smooth, marches, labels = [], [], [], [], ()
+    for i, v in enumerate(speeds):
+        st = response_statistics(bridge, vehicle, psd, speed=float(v), lane_y=lane_y,
+                                 nodes=[int(k) for k in nodes], n_modes=n_modes, dx=dx,
+                                 rtol=rtol)
+        static_peak = np.max(np.abs(st.static), axis=0)
+        peak.append(st.std_peak())
+        ratio.append(st.std_peak() / static_peak)
+        smooth.append(np.max(np.abs(st.mean), axis=0) / static_peak)
+        marches.append(st.n_marches)
+        labels = st.output_labels
+        if callback is not None:
+            callback(i + 1, speeds.size)
+    return ExactSDSweep(speeds=speeds, alpha=np.asarray(speed_parameter(bridge, speeds)),
+                        std_peak=np.array(peak), std_peak_ratio=np.array(ratio),
+                        smooth_daf=np.array(smooth), n_marches=np.array(marches),
+                        output_labels=labels)

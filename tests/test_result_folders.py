@@ -10,7 +10,7 @@ from _snapshots import snapshot
 from bvi_nb import cli, montecarlo, paper, study
 
 TINY = ["--samples", "3", "--chunk-size", "1", "--n-modes", "6", "--executor", "none",
-        "--quiet"]
+        "--quiet", "--no-exact"]  # the exact statistics are tested in test_study_cli
 CHUNKS_PER_RUN = 4 * 3  # four cases of three one-sample chunks
 
 
@@ -110,7 +110,9 @@ def test_overwrite_is_all_or_nothing_and_a_resume_redoes_only_the_missing_work(
     first = snapshot(out)
     summary = strict_json((out / "summary.json").read_text())
     assert summary["cases"] == [f"cases/{p}_vehicle_{v}.npz" for p, v in study.CASES]
-    assert sorted(summary["figures"] + summary["cases"] + ["summary.json", "table1.csv"]) \
+    exact = [e["file"] for e in summary["exact_statistics"].values()]
+    assert sorted(summary["figures"] + summary["cases"] + exact
+                  + ["summary.json", "table1.csv"]) \
         == sorted(first)  # the summary describes exactly the files written
 
     # an --overwrite run with other inputs, interrupted in its third case: the old results

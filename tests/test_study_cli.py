@@ -58,6 +58,15 @@ def test_cli_writes_the_files_and_refuses_to_overwrite(tmp_path, capsys):
     row = next(r for r in rows if r["pavement"] == "damaged" and r["vehicle"] == "I"
                and r["node"] == "38")
     assert float(row["daf_mean"]) == pytest.approx(case.daf[:, 1].mean(), abs=1e-4)
+    # the exact SD on the case's time grid, its peak and the DAF fractiles in the table
+    with np.load(out / "cases" / "damaged_vehicle_I_exact.npz") as exact:
+        np.testing.assert_array_equal(exact["t"], case.t)
+        assert float(row["exact_sd_peak_m"]) == pytest.approx(exact["std"][:, 1].max(),
+                                                              rel=1e-6)
+    assert float(row["daf_p95_low"]) <= float(row["daf_p95"]) <= float(row["daf_p95_high"])
+    assert float(row["daf_p99"]) == pytest.approx(np.quantile(case.daf[:, 1], 0.99), abs=1e-4)
+    assert summary["exact_statistics"]["damaged/vehicle I"]["marches"] >= 66
+    assert len(summary["daf_fractiles"]["normal/vehicle II"]) == 15
     assert not list((out / "cases").glob("*.checkpoint.npz"))
     # a second run must not silently replace the first
     assert cli.main(argv) == 2

@@ -74,3 +74,22 @@ def test_superposition_refuses_unilateral_contact_and_checkpoints(beam, tmp_path
         montecarlo.run(beam, VEHICLE, psd, checkpoint=tmp_path / "c.npz", **kw)
     with pytest.raises(ValueError, match="method must be 'march' or 'superposition'"):
         montecarlo.run(beam, VEHICLE, psd, **{**kw, "method": "pem"})
+
+
+@pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
+def test_any_range_of_samples_gives_the_same_samples(beam):
+    from bvi_nb import superposition
+
+    psd = roughness.honda("good")
+    vehicle, kw, length, smooth = montecarlo._plan(
+        beam, VEHICLE, psd, speed=15.0, lane_y=None, nodes=None, points=None, dt=None,
+        n_modes=4, approach=0.0)
+    b = superposition.basis(beam, vehicle, psd, crossing_kwargs=kw, smooth=smooth,
+                            path_length=length, dx=0.1, n_terms=512)
+
+    def run(first, count):
+        parts = list(superposition.samples(b, seed=4, first=first, count=count, n_outputs=1))
+        assert parts[0][0] == first
+        return np.concatenate([d for _, d, _ in parts])
+
+    np.testing.assert_array_equal(run(5, 70), run(0, 80)[5:75])

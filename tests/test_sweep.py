@@ -105,3 +105,26 @@ def test_plot_speed_sweep(beam):
     assert len(ax.child_axes) == 1  # the alpha axis on top
     assert "alpha" in ax.child_axes[0].get_xlabel()
     plt.close(ax.figure)
+
+
+def test_exact_sd_sweep_is_response_statistics_per_speed(beam):
+    """Each speed's SD peak is that of :func:`bvi_nb.moments.response_statistics`, the smooth
+    DAF that of a smooth crossing at the same step, and the SD scales as the root of the PSD
+    level."""
+    from bvi_nb import moments, roughness
+
+    car = vehicles.Oscillator(mass=500.0, damping=2e3, stiffness=2e5)
+    psd = roughness.HondaPSD(a=1e-6, f_max=1.0)
+    speeds = [8.0, 16.0]
+    kw = dict(n_modes=4, rtol=1e-2)
+    ex = sweep.exact_sd_sweep(beam, car, psd, speeds, **kw)
+    direct = moments.response_statistics(beam, car, psd, speed=16.0, nodes=[MIDSPAN], **kw)
+    np.testing.assert_array_equal(ex.std_peak[1], direct.std_peak())
+    for i, v in enumerate(speeds):
+        dt = simulate.default_dt(beam, car, speed=v, f_road=psd.f_max)
+        smooth = simulate.crossing(beam, car, speed=v, dt=dt, n_modes=4, nodes=[MIDSPAN])
+        np.testing.assert_allclose(ex.smooth_daf[i], smooth.daf()[0], rtol=1e-12)
+    rougher = sweep.exact_sd_sweep(beam, car, roughness.HondaPSD(a=4e-6, f_max=1.0), speeds,
+                                   **kw)
+    np.testing.assert_allclose(rougher.std_peak, 2 * ex.std_peak, rtol=1e-9)
+    assert np.all(ex.n_marches >= 66) and ex.alpha[1] == pytest.approx(2 * ex.alpha[0])
