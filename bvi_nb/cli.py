@@ -349,7 +349,7 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
 
 def _exact_statistics(args, bridge, presets: dict, results: dict, stage: Path) -> dict:
     """Exact SD histories of the cases (linear contact, unless ``--no-exact``) to
-    ``cases/<case>_exact.npz`` on each case's Monte Carlo time grid."""
+    ``exact/<case>.npz`` on each case's Monte Carlo time grid."""
     from . import moments, paper
     from .montecarlo import _write_npz
 
@@ -362,13 +362,13 @@ def _exact_statistics(args, bridge, presets: dict, results: dict, stage: Path) -
             bridge, paper.VEHICLES[vehicle], paper.pavement(pavement, presets[pavement]),
             speed=paper.SPEED, lane_y=paper.LANE_Y, nodes=paper.OUTPUT_NODES,
             n_modes=args.n_modes, dt=res.inputs["dt"])
-        name = f"{pavement}_vehicle_{vehicle}_exact.npz"
-        _write_npz(stage / "cases" / name, {
+        name = f"{pavement}_vehicle_{vehicle}.npz"
+        _write_npz(stage / "exact" / name, {
             "t": st.t, "mean": st.mean, "std": st.std, "tyre_force_mean": st.tyre_force_mean,
             "tyre_force_std": st.tyre_force_std, "frequencies": st.frequencies,
             "output_labels": np.array(st.output_labels)})
         out[(pavement, vehicle)] = {
-            "statistics": st, "file": f"cases/{name}", "marches": st.n_marches,
+            "statistics": st, "file": f"exact/{name}", "marches": st.n_marches,
             "seconds": round(time.perf_counter() - start, 2),
             "std_peak_m": dict(zip(st.output_labels, st.std_peak().tolist(), strict=True))}
     return out
@@ -499,7 +499,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "'ordinary', 'damaged') or an ISO 8608 class A-H")
     p.add_argument("--no-exact", dest="exact", action="store_false",
                    help="skip the exact response SD (bvi_nb.moments, linear contact only; "
-                        "written as cases/*_exact.npz and in table1.csv)")
+                        "written as exact/*.npz and in table1.csv)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace results of an earlier run in --out (they stay intact until "
                         "the new ones are complete) and discard checkpoints of an "

@@ -25,7 +25,7 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="signals and /proc: Linux only")
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = ["--samples", "3", "--chunk-size", "1", "--n-modes", "6", "--quiet"]
+TINY = ["--samples", "3", "--chunk-size", "1", "--n-modes", "6", "--quiet", "--no-exact"]
 
 
 

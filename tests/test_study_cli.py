@@ -59,7 +59,7 @@ def test_cli_writes_the_files_and_refuses_to_overwrite(tmp_path, capsys):
                and r["node"] == "38")
     assert float(row["daf_mean"]) == pytest.approx(case.daf[:, 1].mean(), abs=1e-4)
     # the exact SD on the case's time grid, its peak and the DAF fractiles in the table
-    with np.load(out / "cases" / "damaged_vehicle_I_exact.npz") as exact:
+    with np.load(out / "exact" / "damaged_vehicle_I.npz") as exact:
         np.testing.assert_array_equal(exact["t"], case.t)
         assert float(row["exact_sd_peak_m"]) == pytest.approx(exact["std"][:, 1].max(),
                                                               rel=1e-6)
