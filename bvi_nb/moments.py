@@ -286,6 +286,26 @@ def _relative_change(new: np.ndarray, old: np.ndarray) -> float:
     return float(np.max(np.abs(new - old)[:, live] / peak[live]))
 
 
+def _integrate(spectral: Callable[[np.ndarray], np.ndarray], psd, n_f: int, refine: bool,
+               rtol: float, max_frequencies: int):
+    """``integral G(f) spectral(f) df`` on ``n_f`` uniform nodes, doubled while ``refine``
+    and the change exceeds ``rtol``; returns ``(nodes, variance, change, converged)``."""
+    f = np.linspace(psd.f_min, psd.f_max, n_f)
+    terms = spectral(f)
+    variance = np.einsum("k,k...->...", trapezoid_weights(psd, f), terms)
+    change, converged = np.nan, not refine
+    while not converged and 2 * f.size - 1 <= max_frequencies:
+        mid = 0.5 * (f[:-1] + f[1:])
+        both = np.empty((2 * f.size - 1,) + terms.shape[1:])
+        both[0::2], both[1::2] = terms, spectral(mid)
+        f = np.append(np.ravel(np.column_stack([f[:-1], mid])), psd.f_max)
+        terms = both
+        old, variance = variance, np.einsum("k,k...->...", trapezoid_weights(psd, f), terms)
+        change = _relative_change(variance, old)
+        converged = change < rtol
+    return f, variance, change, converged
+
+
 def _profile_grid(length: float, dx: float) -> np.ndarray:
     """The grid :func:`bvi_nb.roughness.sample` uses for ``length`` and ``dx`` [m]."""
     n_points = int(np.floor(length / dx + 1e-9)) + 1
@@ -378,32 +398,22 @@ def response_statistics(
     x = _profile_grid(length, dx)
     sides = (None,) if track is None else ("left", "right")
 
+    n_cols = smooth.displacement.shape[2] + smooth.tyre_force.shape[2]
+
     def spectral(f: np.ndarray) -> np.ndarray:
+        """``|H|^2`` (or the two-track form) at ``f``, after a memory check of the level:
+        the merged terms (up to ``2 n + 1`` nodes) and this level's responses."""
+        validation.check_memory(
+            f"exact statistics on {2 * f.size + 1} frequencies",
+            8.0 * (2 * f.size + 1 + 2 * len(sides) * f.size) * smooth.t.size * n_cols,
+            hint="lower max_frequencies or rtol, or use fewer outputs")
         h = [harmonic_responses(bridge, vehicle, kwargs, smooth, f, x, psd.f_max, side)
              for side in sides]
         return _spectral_terms(h, track_coherence(psd, coherence, f, track))
 
-    n_cols = smooth.displacement.shape[2] + smooth.tyre_force.shape[2]
     n_f = n_frequencies if n_frequencies is not None else INITIAL_FREQUENCIES
-    validation.check_memory(
-        f"exact statistics on up to {max(n_f, max_frequencies)} frequencies",
-        8.0 * (2 + len(sides)) * max(n_f, max_frequencies) * smooth.t.size * n_cols,
-        hint="lower max_frequencies or use fewer outputs")
-    f = np.linspace(psd.f_min, psd.f_max, n_f)
-    terms = spectral(f)
-    variance = np.einsum("k,k...->...", trapezoid_weights(psd, f), terms)
-    change, converged = np.nan, n_frequencies is not None
-    while not converged and 2 * f.size - 1 <= max_frequencies:
-        mid = 0.5 * (f[:-1] + f[1:])
-        new = spectral(mid)
-        f = np.ravel(np.column_stack([f[:-1], mid]))
-        f = np.append(f, psd.f_max)
-        both = np.empty((f.size,) + terms.shape[1:])
-        both[0::2], both[1::2] = terms, new
-        terms = both
-        old, variance = variance, np.einsum("k,k...->...", trapezoid_weights(psd, f), terms)
-        change = _relative_change(variance, old)
-        converged = change < rtol
+    f, variance, change, converged = _integrate(spectral, psd, n_f, n_frequencies is None,
+                                                rtol, max_frequencies)
     if not converged:
         warnings.warn(f"exact statistics not converged to rtol={rtol:g} with {f.size} "
                       f"frequencies (last change {change:.2g}); raise max_frequencies",

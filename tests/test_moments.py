@@ -168,3 +168,13 @@ def test_two_tracks_with_isotropic_coherence_agree_with_sampled_tracks():
     independent = moments.response_statistics(beam, truck, psd, coherence="independent",
                                               n_frequencies=129, **kw)
     assert worst_z(independent.std, mc.displacement) > 6.0
+
+
+def test_a_frequency_grid_beyond_the_memory_limit_is_refused(beam, monkeypatch):
+    from bvi_nb import validation
+
+    monkeypatch.delenv(validation.MEMORY_LIMIT_ENV, raising=False)
+    monkeypatch.setattr(validation, "MEMORY_LIMIT_BYTES", 2 * 10**6)  # 33 nodes need ~4 MB
+    with pytest.raises(ValueError, match="exact statistics on 67 frequencies"):
+        moments.response_statistics(beam, VEHICLE, roughness.honda("good"), dx=0.1,
+                                    **OPTIONS)
