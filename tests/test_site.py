@@ -36,7 +36,7 @@ LOCAL_MATHJAX = Path("/usr/share/javascript/mathjax")  # Debian's libjs-mathjax 
 BUILD_TIMEOUT = 300  # s; the build takes ~20 s on 2 cores
 TYPESET_TIMEOUT = 60  # s: MathJax on the longest page
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-MODULES = sorted(p.stem for p in (ROOT / "bvi_nb").glob("*.py") if p.stem != "__init__")
+MODULES = sorted(p.stem for p in (ROOT / "bvi_nb").glob("*.py") if not p.stem.startswith("_"))
 
 
 def _require(modules: tuple[str, ...], what: str) -> None:
