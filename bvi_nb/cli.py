@@ -300,7 +300,10 @@ def _write_outputs(args, bridge, presets: dict, results: dict, stage: Path,
     figures.append(_save(fig, stage / "fig2_mesh.png"))
     for number, vehicle in ((3, "I"), (4, "II")):
         by_pavement = {p: results[(p, vehicle)] for p in paper.PAVEMENTS}
-        axes = plots.plot_statistics(by_pavement, title=f"Fig. {number}: Vehicle {vehicle}")
+        axes = plots.plot_statistics(
+            by_pavement, title=f"Fig. {number}: Vehicle {vehicle}",
+            exact={p: exact[(p, vehicle)]["statistics"] for p in paper.PAVEMENTS
+                   if (p, vehicle) in exact})
         figures.append(_save(axes[0, 0].figure, stage / f"fig{number}_vehicle_{vehicle}.png"))
     fits_summary = {}
     for number, vehicle in ((5, "I"), (6, "II")):

@@ -400,7 +400,8 @@ def plot_crossing(result, ax=None, sample: int = 0, static: bool = True, label: 
     return ax
 
 
-def plot_statistics(results: dict, axes=None, title: str | None = None):
+def plot_statistics(results: dict, axes=None, title: str | None = None,
+                    exact: dict | None = None):
     """Mean and standard deviation of the displacement [mm] per node, as the paper's Figs 3-4.
 
     Parameters
@@ -412,6 +413,10 @@ def plot_statistics(results: dict, axes=None, title: str | None = None):
     axes : array of Axes (2, n_outputs), optional
     title : str, optional
         Figure title.
+    exact : dict, optional
+        ``{pavement name: ResponseStatistics}`` (:func:`bvi_nb.moments.response_statistics`
+        on the same outputs): the exact SD is drawn (thick, light) with the Monte Carlo SD
+        as a thin line over it.
 
     Returns
     -------
@@ -425,8 +430,15 @@ def plot_statistics(results: dict, axes=None, title: str | None = None):
         top.plot(first.t, _MM * first.smooth[:, o], ":", color="k", label="no roughness")
         for pavement, res in results.items():
             style = _PAVEMENT_STYLE.get(pavement, "-")
-            top.plot(res.t, _MM * res.mean[:, o], style, label=f"mean, {pavement}")
-            bottom.plot(res.t, _MM * res.std[:, o], style, label=f"SD, {pavement}")
+            line, = top.plot(res.t, _MM * res.mean[:, o], style, label=f"mean, {pavement}")
+            if exact and pavement in exact:
+                bottom.plot(exact[pavement].t, _MM * exact[pavement].std[:, o], style,
+                            color=line.get_color(), lw=4, alpha=0.35,
+                            label=f"SD exact, {pavement}")
+                bottom.plot(res.t, _MM * res.std[:, o], style, color=line.get_color(), lw=0.8,
+                            label=f"SD Monte Carlo, {pavement}")
+            else:
+                bottom.plot(res.t, _MM * res.std[:, o], style, label=f"SD, {pavement}")
         top.set_title(name)
         top.set_ylabel("mean w [mm]")
         bottom.set_ylabel("SD of w [mm]")

@@ -105,6 +105,23 @@ def test_plot_statistics_means_and_sds():
         np.testing.assert_allclose(sd_damaged.get_ydata(), 1e3 * results["damaged"].std[:, o])
 
 
+def test_plot_statistics_draws_the_exact_sd_under_the_monte_carlo_sd():
+    from types import SimpleNamespace
+
+    results = {"normal": _mc(1.0, 1), "damaged": _mc(2.0, 2)}
+    exact = {name: SimpleNamespace(t=res.t, std=1.1 * res.std) for name, res in results.items()}
+    axes = plots.plot_statistics(results, exact=exact)
+    for o in range(2):
+        lines = axes[1, o].get_lines()
+        assert len(lines) == 4  # per pavement: exact (thick) then Monte Carlo (thin)
+        for k, name in enumerate(results):
+            thick, thin = lines[2 * k], lines[2 * k + 1]
+            np.testing.assert_allclose(thick.get_ydata(), 1e3 * exact[name].std[:, o])
+            np.testing.assert_allclose(thin.get_ydata(), 1e3 * results[name].std[:, o])
+            assert thick.get_linewidth() > 3 * thin.get_linewidth()
+            assert thick.get_color() == thin.get_color()
+
+
 def test_plot_daf_histograms_are_densities_with_fitted_pdfs():
     results = {"normal": _mc(1.0, 1), "damaged": _mc(2.0, 2)}
 
