@@ -800,3 +800,36 @@ def plot_qq(samples, models: dict, ax=None, title: str | None = None) -> plt.Axe
     if title:
         ax.set_title(title)
     return ax
+
+
+def plot_exact_sd_sweep(sweep, ax=None, title: str | None = None):
+    """Peak exact SD of the displacement on the DAF's scale against speed [m/s].
+
+    Parameters
+    ----------
+    sweep : bvi_nb.sweep.ExactSDSweep
+        ``speeds`` [m/s], ``alpha = v / (2 f_1 L)`` [-], ``std_peak_ratio`` (n_speeds,
+        n_outputs) = peak SD / max |static| [-], ``output_labels``.
+    ax : matplotlib Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The speed axes; the alpha axis is its ``secondary_xaxis("top")``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    v = np.asarray(sweep.speeds, dtype=float)
+    for o, name in enumerate(sweep.output_labels):
+        ax.plot(v, sweep.std_peak_ratio[:, o], "o-", ms=3, color=f"C{o}", label=name)
+    ratio = float(sweep.alpha[0] / v[0])
+    sec = ax.secondary_xaxis("top", functions=(lambda s: s * ratio, lambda a: a / ratio))
+    sec.set_xlabel(r"speed parameter $\alpha = v / (2 f_1 L)$ [-]")
+    ax.set_xlabel("speed v [m/s]")
+    ax.set_ylabel(r"peak SD of w / max |w$_{st}$| [-]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    if title:
+        ax.set_title(title)
+    return ax

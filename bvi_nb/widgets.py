@@ -127,6 +127,8 @@ class Explorer:
     last_fits : dict of int to DoubleLogNormal
         Fits of the last Monte Carlo per output index.
     last_sweep : SpeedSweep or None
+    last_exact_sweep : ExactSDSweep or None
+        Last :meth:`run_exact_sd_sweep` (:func:`bvi_nb.sweep.exact_sd_sweep`).
     last_error : str or None
         Message of the last failed action (cleared by a successful one).
     last_update_seconds : float
@@ -151,6 +153,7 @@ class Explorer:
         self.last_monte_carlo = None
         self.last_fits: dict = {}
         self.last_sweep = None
+        self.last_exact_sweep = None
         self.last_error: str | None = None
         self.last_update_seconds = float("nan")
         self.figures: dict[str, Figure] = {}
@@ -203,6 +206,9 @@ class Explorer:
                                               layout=lay),
             "run_sweep": W.Button(description="Run speed sweep", button_style="primary",
                                   icon="play"),
+            "run_exact_sweep": W.Button(description="Exact SD sweep", icon="play",
+                                        tooltip="peak SD from the PSD (no sampling; linear "
+                                                "contact)"),
         }
         self.controls = c
         c["pavement"].add_class("bvi-pavement")
@@ -226,6 +232,7 @@ class Explorer:
             c[name].observe(self._on_change, names="value")
         c["run_monte_carlo"].on_click(lambda _b: self.run_monte_carlo())
         c["run_sweep"].on_click(lambda _b: self.run_speed_sweep())
+        c["run_exact_sweep"].on_click(lambda _b: self.run_exact_sd_sweep())
         self._sync_custom_fields()
 
         panel = W.VBox([
@@ -239,7 +246,8 @@ class Explorer:
         mc_tab = W.VBox([W.HBox([c["n_samples"], c["run_monte_carlo"]]),
                          self.mc_progress_out, self.mc_text, self.mc_out])
         sweep_tab = W.VBox([W.HBox([c["sweep_speeds"], c["sweep_count"]]),
-                            W.HBox([c["sweep_samples"], c["run_sweep"]]),
+                            W.HBox([c["sweep_samples"], c["run_sweep"],
+                                    c["run_exact_sweep"]]),
                             self.sweep_progress_out, self.sweep_text, self.sweep_out])
         self.tabs = W.Tab(children=[crossing_tab, mc_tab, sweep_tab])
         self.tabs.titles = ("Crossing", "Monte Carlo", "Speed sweep")
@@ -519,5 +527,41 @@ class Explorer:
         plots.plot_speed_sweep(res, ax=fig.subplots(),
                                title=f"{s['vehicle']}, {_label_of(s['pavement'])}")
         self.figures["sweep"] = fig
+        self._show(self.sweep_out, fig)
+        return True
+
+    def run_exact_sd_sweep(self) -> bool:
+        """Peak exact SD against speed (:func:`bvi_nb.sweep.exact_sd_sweep`): no sampling,
+        one set of harmonic marches per speed; linear contact and a rough pavement only."""
+        s = self.state()
+
+        def work():
+            veh, psd = self.vehicle(s), self.psd(s)
+            if psd is None:
+                raise ValueError("the smooth pavement has no randomness: choose a rough one")
+            if s.get("contact", "linear") != "linear":
+                raise ValueError("the exact SD needs contact='linear' (superposition of "
+                                 "responses); choose the linear contact")
+            self.sweep_text.value = "exact SD sweep ..."
+            return sweep.exact_sd_sweep(self.bridge, veh, psd, self.sweep_speeds(),
+                                        n_modes=self.n_modes, nodes=self.nodes,
+                                        lane_y=s["lane_y"], dx=self.dx)
+
+        res = self._run_button("exact SD sweep", self.controls["run_exact_sweep"],
+                               self.sweep_text, self.sweep_progress_out, work)
+        if res is None:
+            return False
+        self.last_exact_sweep = res
+        self._clear_error()
+        o = int(np.argmax(res.std_peak_ratio.max(axis=0)))
+        k = int(np.argmax(res.std_peak_ratio[:, o]))
+        self.sweep_text.value = (
+            f"{s['vehicle']}, {_label_of(s['pavement'])}: largest peak SD "
+            f"{res.std_peak_ratio[k, o]:.3f} of the static peak at {res.output_labels[o]}, "
+            f"v = {res.speeds[k]:g} m/s ({int(res.n_marches.sum())} marches, no sampling)")
+        fig = Figure(figsize=(9, 4.2), layout="constrained")
+        plots.plot_exact_sd_sweep(res, ax=fig.subplots(),
+                                  title=f"{s['vehicle']}, {_label_of(s['pavement'])}")
+        self.figures["exact_sweep"] = fig
         self._show(self.sweep_out, fig)
         return True

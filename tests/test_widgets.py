@@ -136,6 +136,29 @@ def test_speed_sweep_button(idle):
     assert "critical speed" in explorer.sweep_text.value
 
 
+def test_exact_sd_sweep_button(idle):
+    from bvi_nb import moments
+
+    explorer, c = idle, idle.controls
+    c["run_exact_sweep"].click()  # smooth pavement: refused with a message, nothing computed
+    assert explorer.last_exact_sweep is None and "smooth" in explorer.message.value
+    explorer.controls["pavement"].value = "paper:normal"
+    explorer.controls["vehicle"].value = "Vehicle II"
+    c["sweep_speeds"].value = (8.0, 12.0)
+    c["sweep_count"].value = 2
+    c["run_exact_sweep"].click()
+    res = explorer.last_exact_sweep
+    np.testing.assert_allclose(res.speeds, [8.0, 12.0])
+    # the button's curve is the exact SD of each speed's crossing
+    st = moments.response_statistics(explorer.bridge, paper.VEHICLE_II, paper.pavement("normal"),
+                                     speed=12.0, lane_y=explorer.state()["lane_y"],
+                                     nodes=paper.OUTPUT_NODES, n_modes=40)
+    np.testing.assert_allclose(res.std_peak[1], st.std_peak(), rtol=1e-12)
+    line = explorer.figures["exact_sweep"].axes[0].get_lines()[0]
+    np.testing.assert_allclose(line.get_ydata(), res.std_peak_ratio[:, 0])
+    assert "no sampling" in explorer.sweep_text.value
+
+
 def test_trucks_and_lift_off_in_the_explorer(idle):
     import warnings
 
