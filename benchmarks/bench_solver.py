@@ -86,9 +86,10 @@ def inner_product_rate() -> float:
     """Flops per second of the kernel's inner product on in-cache data (its fastest loop)."""
     from bvi_nb import _kernel
 
-    x = np.random.default_rng(0).standard_normal((41, _kernel.LANES))
+    width = _kernel.block_width(41)
+    x = np.random.default_rng(0).standard_normal((41, width))
     v = np.random.default_rng(1).standard_normal(40)
-    acc = np.zeros(_kernel.LANES)
+    acc = np.zeros(width)
     _kernel._dot(x, 0, v, acc)
     n = 200_000
     t0 = time.perf_counter()

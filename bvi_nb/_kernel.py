@@ -5,13 +5,13 @@ Imported only when the ``"compiled"`` backend is used. The arithmetic follows
 lift-off active set and the Newmark update; the per-step capacitance inverses come from
 :func:`bvi_nb.march.step_operators`, computed once in numpy and shared by all samples.
 
-Layout: the samples are marched in blocks of :data:`LANES` (fewer if the batch is smaller);
-a block's state is a set of ``(n_q + n_y, width)`` arrays that stay in cache for the whole
-march, and every loop runs over the lanes innermost, so the compiler vectorises across
-samples and every sample sees the same sequence of operations (a sample's numbers do not
-depend on its block or batch: a short last block is padded with copies of its last
-sample, whose results are dropped). Sums run in index order and no multiply-add is fused,
-as in the numpy march, so the two backends give the same numbers.
+Layout: the samples are marched in blocks of :func:`block_width` samples (fewer if the batch
+is smaller); a block's state is a set of ``(n_q + n_y, width)`` arrays that stay in cache
+for the whole march, and every loop runs over the lanes innermost, so the compiler
+vectorises across samples and every sample sees the same sequence of operations (a
+sample's numbers do not depend on its block or batch: a short last block is padded with
+copies of its last sample, whose results are dropped). Sums run in index order and no
+multiply-add is fused, as in the numpy march, so the two backends give the same numbers.
 Blocks run in parallel (``prange``). ``cache=True`` compiles once per machine (about 30 s
 the first time; later sessions load the cached machine code in well under a second).
 """
@@ -24,8 +24,14 @@ import numpy as np
 from .march import FORCE, MASS, SPRING, CoupledSystem, History, invert_small
 from .vehicles import GRAVITY
 
-#: Samples per SIMD block.
-LANES = 32
+#: Samples per block: the per-step cost of a block is mostly fixed, so wide blocks pay;
+#: measured best on the paper bridge (40 modes: 128; the full model, 204 DOFs: 64).
+LANES = 128
+
+
+def block_width(n_dof: int) -> int:
+    """Samples per block for a state of ``n_dof`` numbers (its block stays in L2 cache)."""
+    return LANES if n_dof <= 64 else LANES // 2
 _OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
 
 
@@ -333,10 +339,10 @@ def _march_blocks(a, v, n_q, rows, on, kind, static_load, mass, tyre_k, tyre_c, 
            bridge_damping, vehicle_mass, vehicle_damping, inv_d, vehicle_inverse,
            vehicle_coupling, weights, stiff, ranked, springs, cap_inv, output_rows, road,
            z0, zd0, zdd0, unilateral, kinematics, disp, vel, acc, tyre, off_out, deck_out,
-           cacc, veh, vacc):
+           cacc, veh, vacc, block_width):
     ns, nt = road.shape[0], rows.shape[2]
     n_z, r, n_con = z0.shape[1], ranked.size, kind.size
-    width = min(LANES, ns)  # a single sample is marched alone, not padded to 32
+    width = min(block_width, ns)  # a single sample is marched alone, not padded
     n_blocks = (ns + width - 1) // width
     for block in nb.prange(n_blocks):
         lanes = np.empty(width, dtype=np.int64)
@@ -404,8 +410,9 @@ def march(system: CoupledSystem, ops: dict, road: np.ndarray, initial: tuple,
     springs = np.array([i for i, c in enumerate(ranked) if system.kind[c] == SPRING],
                        dtype=np.int64)
     contiguous = np.ascontiguousarray
+    width = block_width(z0.shape[1])
     kernel = _march_serial
-    if parallel and ns > LANES and nb.get_num_threads() > 1:
+    if parallel and ns > width and nb.get_num_threads() > 1:
         kernel = _march_parallel
     kernel(system.coefficients, float(system.speed), system.n_q, contiguous(system.rows),
            contiguous(ops["on"]), system.kind.astype(np.int64), system.static_load,
@@ -415,7 +422,7 @@ def march(system: CoupledSystem, ops: dict, road: np.ndarray, initial: tuple,
            contiguous(ops["vehicle_coupling"]), contiguous(ops["weights"]), ops["stiff"],
            ranked, springs, contiguous(ops["capacitance_inverse"]),
            contiguous(system.output_rows), contiguous(road), z0, zd0, zdd0, bool(unilateral),
-           bool(kinematics), disp, vel, acc, tyre, off, deck, cacc, veh, vacc)
+           bool(kinematics), disp, vel, acc, tyre, off, deck, cacc, veh, vacc, width)
 
     def samples_first(x):
         return np.ascontiguousarray(x.transpose(2, 0, 1))

@@ -6,7 +6,7 @@
   issue's contract is 1e-12 of each output's peak; by design (same operations in the same
   order, no FMA contraction) they are bitwise identical, which is asserted too.
 * Each backend is bitwise independent of the batch (a sample alone, or in a batch that
-  crosses the kernel's 32-sample blocks), and of numba's threads.
+  crosses the kernel's blocks), and of numba's threads.
 * Without numba, ``"auto"`` falls back to numpy and ``"compiled"`` is refused.
 """
 
@@ -95,11 +95,22 @@ def test_backends_agree_on_the_full_model(bridge, profiles):
         np.testing.assert_array_equal(getattr(ref, name), getattr(fast, name), err_msg=name)
 
 
+@pytest.fixture(scope="module")
+def many_profiles(bridge):
+    from bvi_nb import _kernel
+
+    n = _kernel.block_width(40 + hs20_truck(roll=True).n_dof) + 3  # two blocks
+    return roughness.sample(paper.pavement("damaged"), length=bridge.length + 25.0, dx=0.05,
+                            n_samples=n, seed=12)
+
+
 @pytest.mark.parametrize("backend", ["numpy", "compiled"])
-def test_a_sample_does_not_depend_on_its_batch(bridge, profiles, backend):
+def test_a_sample_does_not_depend_on_its_batch(bridge, many_profiles, backend):
     vehicle = hs20_truck(roll=True)
+    profiles = many_profiles
     batch = _run(bridge, vehicle, profiles, backend, contact="unilateral", speed=25.0)
-    for k in (0, 31, 32, 36):  # first, last of the first block, first of the second, last
+    n = profiles.n_samples
+    for k in (0, n - 4, n - 3, n - 1):  # first, last of the first block, first of the next
         alone = _run(bridge, vehicle, profiles[k], backend, contact="unilateral", speed=25.0)
         for name in FIELDS:
             np.testing.assert_array_equal(getattr(alone, name)[0], getattr(batch, name)[k],
