@@ -6,7 +6,7 @@ from scipy.integrate import quad
 
 from bvi_nb import analytic, bridges, paper
 from bvi_nb.simulate import crossing
-from bvi_nb.vehicles import MovingForce, Oscillator, QuarterCar, two_axle_truck
+from bvi_nb.vehicles import GRAVITY, MovingForce, Oscillator, QuarterCar, two_axle_truck
 
 L, EI, MU, P = 20.0, 1.0e10, 1.0e4, 1.0e5  # span [m], EI [N m^2], mass [kg/m], force [N]
 OMEGA_1 = (np.pi / L) ** 2 * np.sqrt(EI / MU)  # first circular frequency [rad/s]
@@ -23,21 +23,24 @@ def test_slow_force_gives_the_static_influence_line():
     t = np.linspace(0, L / (alpha * 2 * F1 * L), 41)
     a = np.minimum(alpha * 2 * F1 * L * t, L - alpha * 2 * F1 * L * t)  # force to support
     static = P * a * (3 * L**2 - 4 * a**2) / (48 * EI)  # load at a, deflection at midspan
-    np.testing.assert_allclose(_series(t, alpha), static, rtol=0, atol=1e-5 * static.max())
+    # observed 1.1e-8 of the peak (the dynamic part at alpha = 1e-4)
+    np.testing.assert_allclose(_series(t, alpha), static, rtol=0, atol=3e-8 * static.max())
 
 
 def test_resonant_term_has_the_classical_finite_limit_and_is_continuous():
     t = np.linspace(0, L / (2 * F1 * L), 200)
     theta = OMEGA_1 * t
     w0 = 2 * P * L**3 / (np.pi**4 * EI)
-    # Fryba's alpha = 1 result for the first mode alone: w0/2 (sin - theta cos)
+    # Fryba's alpha = 1 result for the first mode alone: w0/2 (sin - theta cos); observed
+    # exact (the limit branch is taken)
     np.testing.assert_allclose(_series(t, 1.0, n_terms=1),
                                w0 / 2 * (np.sin(theta) - theta * np.cos(theta)), rtol=1e-12,
                                atol=1e-18)
-    # the general formula on either side of the resonance converges to the limit
+    # the general formula on either side of the resonance converges to the limit: observed
+    # 1.6e-4 w0 at alpha = 1 +- 1e-4 (same positions of the force)
     for eps in (1e-4, -1e-4):
         near = _series(t * (1 / (1 + eps)), 1.0 + eps)
-        assert np.abs(near - _series(t, 1.0)).max() < 2e-3 * w0
+        assert np.abs(near - _series(t, 1.0)).max() < 5e-4 * w0
 
 
 def test_resonant_series_matches_the_finite_element_beam():
@@ -45,9 +48,10 @@ def test_resonant_series_matches_the_finite_element_beam():
     res = crossing(beam, MovingForce(P), speed=2 * F1 * L, points=[(L / 2, 0.0)],
                    dt=1 / (800 * F1))
     exact = -_series(res.t, 1.0)
-    # observed 4e-4 of the peak (20 elements, T1/800); the exact DAF is 48/pi^3 at t = L/v
-    assert np.abs(res.displacement[0, :, 0] - exact).max() < 2e-3 * np.abs(exact).max()
-    assert np.abs(exact).max() * 48 * EI / (P * L**3) == pytest.approx(48 / np.pi**3, rel=1e-3)
+    # observed 1.1e-4 of the peak (20 elements, T1/800)
+    assert np.abs(res.displacement[0, :, 0] - exact).max() < 3.5e-4 * np.abs(exact).max()
+    # at t = L/v every term j > 1 vanishes (sin j pi = sin j^2 pi = 0): DAF = 48/pi^3 exactly
+    assert np.abs(exact).max() * 48 * EI / (P * L**3) == pytest.approx(48 / np.pi**3, rel=1e-12)
 
 
 def test_fryba_refuses_times_off_the_span():
@@ -59,6 +63,7 @@ def test_fryba_refuses_times_off_the_span():
 
 
 def test_oscillator_transmissibility_is_the_closed_form():
+    # the 1x1 solve against the scalar formula: rounding only (rtol 1e-12)
     veh = paper.VEHICLE_I
     f = np.array([0.0, 1.0, veh.frequency_hz, 40.0])
     w = 2 * np.pi * f
@@ -92,8 +97,9 @@ def test_rigid_truck_at_low_frequency_carries_its_whole_mass():
     h = analytic.tyre_force_transmissibility(truck, [1e-3], speed=10.0)[0]
     total = sum(truck.mass_matrix[i, i] for i, name in enumerate(truck.dof_labels)
                 if name.endswith("bounce"))  # body and axles [kg]
-    # sum of the wheels' dynamic forces -> -w^2 (total mass) (vertical momentum)
-    assert (h.sum() / -(w**2)).real == pytest.approx(total, rel=1e-3)
+    # sum of the wheels' dynamic forces -> -w^2 (total mass) (vertical momentum); observed
+    # 3.4e-6 at 1 mHz
+    assert (h.sum() / -(w**2)).real == pytest.approx(total, rel=1e-5)
 
 
 def test_dynamic_load_rms_against_quadrature_of_the_closed_form():
@@ -107,8 +113,9 @@ def test_dynamic_load_rms_against_quadrature_of_the_closed_form():
         return h**2 * psd(fi / v) / v
 
     exact = np.sqrt(quad(integrand, v * psd.f_min, v * psd.f_max, limit=200)[0])
+    # observed 1.6e-8 (trapezoid on 20001 points against adaptive quadrature)
     assert analytic.dynamic_load_rms(veh, psd, speed=v, frequency_hz=f)[0] == pytest.approx(
-        exact, rel=1e-4)
+        exact, rel=5e-8)
     with pytest.raises(ValueError, match="frequency_hz must be an increasing"):
         analytic.dynamic_load_rms(veh, psd, speed=v, frequency_hz=[1.0])
     with pytest.raises(ValueError, match="speed must be > 0"):
@@ -116,7 +123,6 @@ def test_dynamic_load_rms_against_quadrature_of_the_closed_form():
 
 
 def test_static_loads():
-    assert analytic.static_loads(Oscillator(1e3, 1e3, 1e6))[0] == pytest.approx(1e3 * 9.81,
-                                                                                 rel=1e-3)
+    assert analytic.static_loads(Oscillator(1e3, 1e3, 1e6))[0] == 1e3 * GRAVITY
     truck = two_axle_truck()
     np.testing.assert_array_equal(analytic.static_loads(truck), truck.static_wheel_loads)
