@@ -9,10 +9,10 @@ this prints for both backends (``backend="numpy"`` and ``"compiled"``):
    its cached machine code; the very first compilation on a machine is reported too if it
    happens during this run);
 2. a batch of ``--batch`` samples (default 1000) in one crossing, 40 modes and the full FE
-   model: time per sample, on one thread and, for the kernel, on numba's threads;
+   model: time per sample, on one thread and, for the kernel, on all CPUs' threads;
 3. the paper study (``study.run_study``: 4 cases x ``--samples`` samples, default 1000)
    with 2 workers: the numpy march in a 2-process pool, the kernel in a 2-process pool and
-   on 2 numba threads in one process (march time: the four Monte Carlo runs, no figures);
+   on 2 threads in one process (march time: the four Monte Carlo runs, no figures);
 4. the arithmetic: flops per step and sample of the kernel for this case, counted from its
    loops, the achieved Gflop/s, and the floor: that flop count at the rate the kernel's own
    inner product reaches on in-cache data (measured here), i.e. the time the march would
@@ -119,6 +119,12 @@ def _make_repeat():
     return repeat
 
 
+def _kernel_threads() -> int:
+    from bvi_nb import _kernel
+
+    return _kernel.threads()
+
+
 def first_call_seconds() -> float:
     """Wall time of the first compiled crossing in a fresh Python process (cache load)."""
     code = ("import time, warnings; warnings.simplefilter('ignore');"
@@ -171,8 +177,7 @@ def main(argv=None) -> None:
     print(f"  paper bridge {bridge.n_dof} dofs; Vehicle I, {paper.SPEED:g} m/s, damaged "
           f"pavement; dt = {1e3 * one.dt:.4f} ms, {nt} steps per crossing")
     print(f"  python {platform.python_version()}, numpy {np.__version__}, numba "
-          f"{numba.__version__} ({numba.get_num_threads()} threads, layer chosen at first "
-          f"parallel call), {os.cpu_count()} CPUs, load "
+          f"{numba.__version__}, kernel threads {_kernel_threads()}, {os.cpu_count()} CPUs, load "
           f"{os.getloadavg()[0]:.2f}; best of {args.repeat}")
     print(f"  first compiled call in this process: {compile_seconds:.2f} s; in a fresh "
           f"process: {first_call_seconds():.2f} s (numba's cache, compiled once per machine)")
@@ -187,18 +192,17 @@ def main(argv=None) -> None:
     b = crossing_row(bridge, profiles, args.modes, "compiled", args.repeat, 1)
     row(f"one crossing, {args.modes} modes", a, b)
     per_sample = {}
-    threads = numba.get_num_threads()
+    threads = _kernel_threads()
     for label, n_modes in ((f"{args.modes} modes", args.modes), ("full FE", None)):
         a = crossing_row(bridge, profiles, n_modes, "numpy", args.repeat, args.batch)
-        numba.set_num_threads(1)
+        os.environ["BVI_NB_THREADS"] = "1"
         b = crossing_row(bridge, profiles, n_modes, "compiled", args.repeat, args.batch)
-        numba.set_num_threads(threads)
+        os.environ["BVI_NB_THREADS"] = str(threads)
         c = crossing_row(bridge, profiles, n_modes, "compiled", args.repeat, args.batch)
         per_sample[label] = b / args.batch
         row(f"batch of {args.batch}, {label}, per sample", a / args.batch, b / args.batch)
         if threads > 1:
-            row(f"  same, compiled on {threads} numba threads", a / args.batch,
-                c / args.batch)
+            row(f"  same, compiled on {threads} threads", a / args.batch, c / args.batch)
     print()
     print(f"paper study, 4 x {args.samples} samples (march only, no figures), 2 workers [s]:")
     for label, n_modes in ((f"{args.modes} modes", args.modes), ("full FE", None)):
@@ -208,7 +212,7 @@ def main(argv=None) -> None:
             b = study_seconds(args.samples, n_modes, "compiled", pool)
         c = study_seconds(args.samples, n_modes, "compiled", None)
         print(f"  {label:10s} numpy, 2 processes {a:7.2f}   compiled, 2 processes {b:7.2f}   "
-              f"compiled, 2 numba threads {c:7.2f}")
+              f"compiled, 2 threads {c:7.2f}")
     print()
     flops = kernel_flops(args.modes, 1, len(paper.OUTPUT_NODES))
     rate = inner_product_rate()

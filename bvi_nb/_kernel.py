@@ -12,11 +12,17 @@ vectorises across samples and every sample sees the same sequence of operations 
 sample's numbers do not depend on its block or batch: a short last block is padded with
 copies of its last sample, whose results are dropped). Sums run in index order and no
 multiply-add is fused, as in the numpy march, so the two backends give the same numbers.
-Blocks run in parallel (``prange``). ``cache=True`` compiles once per machine (about 30 s
-the first time; later sessions load the cached machine code in well under a second).
+The kernel releases the GIL (``nogil``): a large batch is split into contiguous ranges of
+whole blocks marched on Python threads at once (:func:`threads`), which needs no numba
+threading layer, so a process that marched in parallel can still fork workers.
+``cache=True`` compiles once per machine (about 30 s the first time; later sessions load the
+cached machine code in well under a second).
 """
 
 from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numba as nb
 import numpy as np
@@ -344,7 +350,7 @@ def _march_blocks(a, v, n_q, rows, on, kind, static_load, mass, tyre_k, tyre_c, 
     n_z, r, n_con = z0.shape[1], ranked.size, kind.size
     width = min(block_width, ns)  # a single sample is marched alone, not padded
     n_blocks = (ns + width - 1) // width
-    for block in nb.prange(n_blocks):
+    for block in range(n_blocks):
         lanes = np.empty(width, dtype=np.int64)
         for lane in range(width):
             lanes[lane] = min(block * width + lane, ns - 1)
@@ -387,49 +393,74 @@ def _march_blocks(a, v, n_q, rows, on, kind, static_load, mass, tyre_k, tyre_c, 
                     tmp, disp, vel, acc, tyre, off_out, deck_out, cacc, veh, vacc)
 
 
-#: One block after another, on the calling thread (safe in any worker process or thread).
+#: One block after another on the calling thread, without the GIL.
 _march_serial = nb.njit(**_OPTIONS)(_march_blocks)
-#: Blocks on numba's threads (``numba.get_num_threads()``), for a call from a main thread.
-_march_parallel = nb.njit(parallel=True, **_OPTIONS)(_march_blocks)
+
+
+def threads() -> int:
+    """Threads a large batch is spread over: ``BVI_NB_THREADS`` or the CPUs available."""
+    value = os.environ.get("BVI_NB_THREADS")
+    if value:
+        return max(1, int(value))
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+_HISTORIES = ("displacement", "velocity", "acceleration", "tyre_force", "off", "deck",
+              "contact_acceleration", "vehicle", "vehicle_acceleration")
 
 
 def march(system: CoupledSystem, ops: dict, road: np.ndarray, initial: tuple,
           unilateral: bool, kinematics: bool, parallel: bool = True) -> History:
-    """See :func:`bvi_nb.march.march`; ``parallel`` runs the blocks on numba's threads."""
+    """See :func:`bvi_nb.march.march`; ``parallel`` spreads the blocks over
+    :func:`threads` Python threads (the kernel runs without the GIL)."""
     z0, zd0, zdd0 = (np.ascontiguousarray(x, dtype=float) for x in initial)
     ns, nt = z0.shape[0], system.n_steps
     n_out, n_con, n_y = system.output_rows.shape[0], system.kind.size, system.n_y
-    # histories written (nt, quantity, sample): a block's lanes are contiguous
-    disp = np.zeros((nt, n_out, ns))
-    vel = np.zeros((nt, n_out, ns)) if kinematics else np.zeros((1, 1, 1))
-    acc = np.zeros((nt, n_out, ns)) if kinematics else np.zeros((1, 1, 1))
-    tyre, deck, cacc = (np.zeros((nt, n_con, ns)) for _ in range(3))
-    off = np.zeros((nt, n_con, ns), dtype=np.bool_)
-    veh, vacc = np.zeros((nt, n_y, ns)), np.zeros((nt, n_y, ns))
     ranked = ops["ranked"].astype(np.int64)
     springs = np.array([i for i, c in enumerate(ranked) if system.kind[c] == SPRING],
                        dtype=np.int64)
     contiguous = np.ascontiguousarray
     width = block_width(z0.shape[1])
-    kernel = _march_serial
-    if parallel and ns > width and nb.get_num_threads() > 1:
-        kernel = _march_parallel
-    kernel(system.coefficients, float(system.speed), system.n_q, contiguous(system.rows),
-           contiguous(ops["on"]), system.kind.astype(np.int64), system.static_load,
-           system.mass, system.tyre_stiffness, system.tyre_damping,
-           contiguous(system.coupling), system.bridge_damping, contiguous(system.vehicle_mass),
-           contiguous(system.vehicle_damping), ops["inv_d"], contiguous(ops["vehicle_inverse"]),
-           contiguous(ops["vehicle_coupling"]), contiguous(ops["weights"]), ops["stiff"],
-           ranked, springs, contiguous(ops["capacitance_inverse"]),
-           contiguous(system.output_rows), contiguous(road), z0, zd0, zdd0, bool(unilateral),
-           bool(kinematics), disp, vel, acc, tyre, off, deck, cacc, veh, vacc, width)
+    shared = (system.coefficients, float(system.speed), system.n_q, contiguous(system.rows),
+              contiguous(ops["on"]), system.kind.astype(np.int64), system.static_load,
+              system.mass, system.tyre_stiffness, system.tyre_damping,
+              contiguous(system.coupling), system.bridge_damping,
+              contiguous(system.vehicle_mass), contiguous(system.vehicle_damping), ops["inv_d"],
+              contiguous(ops["vehicle_inverse"]), contiguous(ops["vehicle_coupling"]),
+              contiguous(ops["weights"]), ops["stiff"], ranked, springs,
+              contiguous(ops["capacitance_inverse"]), contiguous(system.output_rows))
+    road = contiguous(road)
 
-    def samples_first(x):
-        return np.ascontiguousarray(x.transpose(2, 0, 1))
+    def run(a: int, b: int) -> list:
+        """March samples a .. b-1 into their own histories, laid out (nt, quantity, sample)
+        so a block's lanes are contiguous."""
+        n = b - a
+        out = [np.zeros((nt, n_out, n))]
+        out += [np.zeros((nt, n_out, n)) if kinematics else np.zeros((1, 1, 1))
+                for _ in range(2)]
+        out += [np.zeros((nt, n_con, n)), np.zeros((nt, n_con, n), dtype=np.bool_),
+                np.zeros((nt, n_con, n)), np.zeros((nt, n_con, n)),
+                np.zeros((nt, n_y, n)), np.zeros((nt, n_y, n))]
+        _march_serial(*shared, road[a:b], z0[a:b], zd0[a:b], zdd0[a:b], bool(unilateral),
+                      bool(kinematics), *out, width)
+        return out
 
-    return History(displacement=samples_first(disp),
-                   velocity=samples_first(vel) if kinematics else None,
-                   acceleration=samples_first(acc) if kinematics else None,
-                   tyre_force=samples_first(tyre), off=samples_first(off),
-                   deck=samples_first(deck), contact_acceleration=samples_first(cacc),
-                   vehicle=samples_first(veh), vehicle_acceleration=samples_first(vacc))
+    n_blocks = -(-ns // width)
+    n_threads = min(threads(), n_blocks) if parallel else 1
+    edges = [width * (n_blocks * k // n_threads) for k in range(n_threads)] + [ns]
+    if n_threads == 1:
+        parts = [run(0, ns)]
+    else:  # contiguous ranges of whole blocks: the same blocks as on one thread
+        with ThreadPoolExecutor(n_threads) as pool:
+            futures = [pool.submit(run, edges[k], edges[k + 1]) for k in range(n_threads)]
+            parts = [f.result() for f in futures]
+    arrays = {}
+    for i, name in enumerate(_HISTORIES):
+        if name in ("velocity", "acceleration") and not kinematics:
+            arrays[name] = None
+            continue
+        arrays[name] = np.concatenate([part[i].transpose(2, 0, 1) for part in parts])
+    return History(**arrays)

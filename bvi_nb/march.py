@@ -49,11 +49,12 @@ S^-1[a, w]`` and the tyre-force gradient is ``w_w``, the forces after the correc
 Backends
 --------
 ``"numpy"`` marches all samples together, step by step, with elementwise operations and
-row reductions (``einsum``), so a sample's numbers do not depend on its batch. ``"compiled"``
-(numba, the ``bvi-nb[fast]`` extra) runs the same arithmetic per sample in one fused kernel,
-samples in parallel (``prange``); a sample's numbers do not depend on its batch either. The
-two agree to rounding (``tests/test_march.py``: 1e-12 of each output's peak). ``"auto"`` is
-``"compiled"`` when numba imports, else ``"numpy"``.
+sums in index order, so a sample's numbers do not depend on its batch. ``"compiled"``
+(numba, the ``bvi-nb[fast]`` extra) runs the same operations in the same order per sample,
+in blocks of samples, blocks on several threads; a sample's numbers do not depend on its
+batch either, and the two backends give the same numbers (``tests/test_march.py``: bitwise,
+within the contract of 1e-12 of each output's peak). ``"auto"`` is ``"compiled"`` when
+numba imports, else ``"numpy"``.
 """
 
 from __future__ import annotations
@@ -125,7 +126,7 @@ def serial():
     """Within this context (per thread) the compiled march runs on the calling thread only.
 
     Monte Carlo workers (processes or threads of an executor) march in this context: one
-    level of parallelism, and no OpenMP threads in a forked process.
+    level of parallelism.
     """
     before = getattr(_LOCAL, "serial", False)
     _LOCAL.serial = True
@@ -338,10 +339,7 @@ def warm_up() -> float:
     initial = tuple(np.zeros((2 * _kernel.LANES, 2)) for _ in range(3))
     road = np.zeros((2 * _kernel.LANES, 3, 1, 3))
     for unilateral in (False, True):
-        _kernel.march(system, step_operators(system), road, initial, unilateral, False,
-                      parallel=True)
-        _kernel.march(system, step_operators(system), road[:1], tuple(x[:1] for x in initial),
-                      unilateral, False, parallel=False)
+        _kernel.march(system, step_operators(system), road, initial, unilateral, False)
     return time.perf_counter() - t0
 
 
