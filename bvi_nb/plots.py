@@ -809,7 +809,7 @@ def plot_exact_sd_sweep(sweep, ax=None, title: str | None = None):
     ----------
     sweep : bvi_nb.sweep.ExactSDSweep
         ``speeds`` [m/s], ``alpha = v / (2 f_1 L)`` [-], ``std_peak_ratio`` (n_speeds,
-        n_outputs) = peak SD / max |static| [-], ``output_labels``.
+        n_outputs) = ``peak SD / max|static|`` [-], ``output_labels``.
     ax : matplotlib Axes, optional
     title : str, optional
 
