@@ -14,9 +14,9 @@ this prints for both backends (``backend="numpy"`` and ``"compiled"``):
    with 2 workers: the numpy march in a 2-process pool, the kernel in a 2-process pool and
    on 2 threads in one process (march time: the four Monte Carlo runs, no figures);
 4. the arithmetic: flops per step and sample of the kernel for this case, counted from its
-   loops, the achieved Gflop/s, and the floor: that flop count at the rate the kernel's own
-   inner product reaches on in-cache data (measured here), i.e. the time the march would
-   take if every operation ran like its fastest loop.
+   loops, the achieved Gflop/s, and the floor: that flop count at the attainable in-cache
+   rate of this machine for the kernel's layout (a vectorised multiply-add sweep over one
+   block, measured here), i.e. the march's time if every operation ran at full speed.
 
 Timings are wall-clock (``time.perf_counter``) unless marked CPU; the machine may be shared,
 so compare within one run. Pin the BLAS threads::
@@ -82,41 +82,30 @@ def kernel_flops(n_q: int, n_y: int, n_out: int) -> int:
     return state + rhs + contact + solve + update + record
 
 
-def inner_product_rate() -> float:
-    """Flops per second of the kernel's inner product on in-cache data (its fastest loop)."""
-    from bvi_nb import _kernel
-
-    width = _kernel.block_width(41)
-    x = np.random.default_rng(0).standard_normal((41, width))
-    v = np.random.default_rng(1).standard_normal(40)
-    acc = np.zeros(width)
-    _kernel._dot(x, 0, v, acc)
-    n = 200_000
-    t0 = time.perf_counter()
-    for _ in range(n // 1000):
-        _repeat_dot(x, v, acc, 1000)
-    seconds = time.perf_counter() - t0
-    return 2.0 * x.shape[1] * v.size * n / seconds
-
-
-def _repeat_dot(x, v, acc, n):
-    return _REPEAT(x, v, acc, n)
-
-
-def _make_repeat():
+def in_cache_rate() -> float:
+    """Flops per second of a vectorised multiply-add sweep over one block of the kernel's
+    state (41 x block width doubles, in cache) on one thread: the attainable rate for the
+    kernel's data layout, its arithmetic at full speed."""
     import numba
 
     from bvi_nb import _kernel
 
     @numba.njit(cache=False)
-    def repeat(x, v, acc, n):
-        total = 0.0
+    def sweep(x, y, n):
         for _ in range(n):
-            _kernel._dot(x, 0, v, acc)
-            total += acc[0]
-        return total
+            for j in range(x.shape[0]):
+                for lane in range(x.shape[1]):
+                    y[j, lane] = y[j, lane] * 0.999 + x[j, lane]
+        return y[0, 0]
 
-    return repeat
+    width = _kernel.block_width(41)
+    x = np.random.default_rng(0).standard_normal((41, width))
+    y = np.zeros_like(x)
+    sweep(x, y, 10)
+    n = 20_000
+    t0 = time.perf_counter()
+    sweep(x, y, n)
+    return 2.0 * x.size * n / (time.perf_counter() - t0)
 
 
 def _kernel_threads() -> int:
@@ -157,7 +146,6 @@ def study_seconds(n_samples, n_modes, backend, executor) -> float:
 def main(argv=None) -> None:
     args = parse_args(argv)
     warnings.simplefilter("ignore")
-    global _REPEAT
     bridge = paper.bridge()
     profiles = roughness.sample(paper.pavement("damaged"), length=bridge.length, dx=0.05,
                                 n_samples=args.batch, seed=args.seed)
@@ -171,7 +159,6 @@ def main(argv=None) -> None:
     simulate.crossing(bridge, paper.VEHICLE_I, profile=profiles[:2], speed=paper.SPEED,
                       n_modes=args.modes, backend="compiled")
     compile_seconds = time.perf_counter() - t0
-    _REPEAT = _make_repeat()
 
     print("bvi_nb solver benchmark: numpy reference vs compiled kernel")
     print(f"  paper bridge {bridge.n_dof} dofs; Vehicle I, {paper.SPEED:g} m/s, damaged "
@@ -199,12 +186,13 @@ def main(argv=None) -> None:
         b = crossing_row(bridge, profiles, n_modes, "compiled", args.repeat, args.batch)
         os.environ["BVI_NB_THREADS"] = str(threads)
         c = crossing_row(bridge, profiles, n_modes, "compiled", args.repeat, args.batch)
-        per_sample[label] = b / args.batch
+        per_sample[label] = b / args.batch  # one thread
         row(f"batch of {args.batch}, {label}, per sample", a / args.batch, b / args.batch)
         if threads > 1:
             row(f"  same, compiled on {threads} threads", a / args.batch, c / args.batch)
     print()
-    print(f"paper study, 4 x {args.samples} samples (march only, no figures), 2 workers [s]:")
+    print(f"paper study, 4 x {args.samples} samples (the four Monte Carlo runs: profile "
+          f"sampling and march, no figures), 2 workers [s]:")
     for label, n_modes in ((f"{args.modes} modes", args.modes), ("full FE", None)):
         with ProcessPoolExecutor(2) as pool:
             a = study_seconds(args.samples, n_modes, "numpy", pool)
@@ -213,22 +201,22 @@ def main(argv=None) -> None:
         c = study_seconds(args.samples, n_modes, "compiled", None)
         print(f"  {label:10s} numpy, 2 processes {a:7.2f}   compiled, 2 processes {b:7.2f}   "
               f"compiled, 2 threads {c:7.2f}")
+        print(f"  {'':10s} of which the compiled march (4 x {args.samples} x its per-sample "
+              f"time / 2 workers): {4 * args.samples * per_sample[label] / 2:.2f}")
     print()
     flops = kernel_flops(args.modes, 1, len(paper.OUTPUT_NODES))
-    rate = inner_product_rate()
+    rate = in_cache_rate()
     seconds = per_sample[f"{args.modes} modes"]
     achieved = flops * nt / seconds
     floor = flops * nt / rate
     print(f"arithmetic ({args.modes} modes, one thread): {flops} flops per step and sample "
           f"(counted from the kernel's loops)")
-    print(f"  achieved {achieved / 1e9:.2f} Gflop/s; inner-product rate on in-cache data "
-          f"{rate / 1e9:.2f} Gflop/s")
+    print(f"  achieved {achieved / 1e9:.2f} Gflop/s; attainable in-cache rate (vectorised "
+          f"multiply-add over a block) {rate / 1e9:.2f} Gflop/s")
     print(f"  floor {1e3 * floor:.3f} ms per sample; measured {1e3 * seconds:.3f} ms = "
           f"{seconds / floor:.1f}x the floor (includes the sample's road input, initial state "
           f"and result arrays)")
 
-
-_REPEAT = None
 
 if __name__ == "__main__":
     main()
