@@ -500,3 +500,249 @@ def test_bootstrap_ks_critical_value_is_below_the_tabulated_one():
                        (dict(level=0.0), "level"), (dict(level=0.5), "level")):
         with pytest.raises(ValueError, match=match):
             fitting.ks_critical_value(fit, 400, **bad)
+
+
+# ----------------------------------------------------------------- EM against a textbook reference
+
+
+def _two_means_split(ys: np.ndarray) -> int:
+    """Brute-force optimal split ``ys[:k] | ys[k:]`` of sorted data, both parts >= 2."""
+    ss = [((ys[:k] - ys[:k].mean()) ** 2).sum() + ((ys[k:] - ys[k:].mean()) ** 2).sum()
+          for k in range(2, ys.size - 1)]
+    return 2 + int(np.argmin(ss))
+
+
+def _split(ys: np.ndarray, k: int, floor: float) -> tuple:
+    a, b = ys[:k], ys[k:]
+    return k / ys.size, [a.mean(), b.mean()], [max(a.std(), floor), max(b.std(), floor)]
+
+
+def _reference_em(y, w, mu, sigma, *, floor, eps, max_iter, tol=1e-8):
+    """Textbook EM for a two-component normal mixture of ``y`` (densities, not log-sum-exp),
+    with sigma >= floor and eps <= w <= 1 - eps; stops when the gain per sample <= tol."""
+    w, mu, sigma = min(max(w, eps), 1 - eps), np.array(mu, float), np.array(sigma, float)
+    sigma = np.maximum(sigma, floor)
+
+    def loglik(w, mu, sigma):
+        return np.log(w * stats.norm.pdf(y, mu[0], sigma[0])
+                      + (1 - w) * stats.norm.pdf(y, mu[1], sigma[1])).sum()
+
+    prev, it, converged = loglik(w, mu, sigma), 0, False
+    while it < max_iter:
+        pa = w * stats.norm.pdf(y, mu[0], sigma[0])
+        pb = (1 - w) * stats.norm.pdf(y, mu[1], sigma[1])
+        resp = (pa / (pa + pb), pb / (pa + pb))
+        w = min(max(resp[0].mean(), eps), 1 - eps)
+        for k in range(2):
+            mu[k] = np.average(y, weights=resp[k])
+            sigma[k] = max(math.sqrt(np.average((y - mu[k]) ** 2, weights=resp[k])), floor)
+        it += 1
+        now = loglik(w, mu, sigma)
+        if now - prev <= tol * y.size:
+            converged = True
+            break
+        prev = now
+    return w, mu, sigma, it, converged, loglik(w, mu, sigma)
+
+
+def _outlier_data() -> dict[str, np.ndarray]:
+    """ln-DAF samples whose optimal two-means split sits at a size limit (2 or n - 2)."""
+    core = np.random.default_rng(4).normal(0.0, 1.0, 30)
+    return {"plain": np.random.default_rng(1).normal(0.0, 1.0, 40),
+            "two-low": np.r_[core, -20.0, -19.0],  # best split k = 2
+            "two-high": np.r_[core, 19.0, 20.0],  # best split k = n - 2
+            "one-high": np.r_[core, 3.5, 40.0],  # k = n - 1 is better but not allowed
+            "twelve": core[:12]}  # with 12 starts the quantile splits reach k = 1 and n - 1
+
+
+@pytest.mark.parametrize("name", sorted(_outlier_data()))
+@pytest.mark.parametrize("n_starts", [1, 2, 3, 5, 6, 12])
+def test_starts_follow_their_documented_rule(name, n_starts):
+    """The EM starts of ``fit_double_lognormal``'s docstring: the optimal two-means split
+    (brute force here), the common-mean scale mixture, then quantile splits at
+    ``j / (n_starts - 1)``."""
+    y = _outlier_data()[name]
+    ys, n, floor = np.sort(y), y.size, 1e-3 * y.std()
+    expected = [_split(ys, _two_means_split(ys), floor)]
+    if n_starts >= 2:
+        expected.append((0.5, [y.mean()] * 2, [0.5 * y.std(), 2 * y.std()]))
+    for j in range(1, n_starts - 1):
+        expected.append(_split(ys, min(max(round(n * j / (n_starts - 1)), 2), n - 2), floor))
+    got = fitting._starts(y, n_starts, floor)
+    assert len(got) == len(expected)
+    for (w, mu, sigma), (w_ref, mu_ref, sigma_ref) in zip(got, expected, strict=True):
+        assert w == w_ref
+        np.testing.assert_allclose(mu, mu_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(sigma, sigma_ref, rtol=1e-12)
+
+
+@pytest.mark.parametrize("max_iter", [1, 2, 1000])
+def test_em_matches_a_textbook_reference(max_iter):
+    """With one start (the two-means split), the fit is the textbook EM from that split:
+    after 1 and 2 iterations (not converged) and at convergence (same iteration count)."""
+    x = mixture_samples(300, seed=5)
+    y = np.log(x)
+    ys = np.sort(y)
+    w0, mu0, s0 = _split(ys, _two_means_split(ys), 1e-3 * y.std())
+    w, mu, sigma, it, converged, ll = _reference_em(y, w0, mu0, s0, floor=1e-3 * y.std(),
+                                                   eps=1e-6, max_iter=max_iter)
+    assert ll > stats.norm.logpdf(y, y.mean(), y.std()).sum()  # beats the single log-normal
+    fit = fit_double_lognormal(x, n_starts=1, max_iter=max_iter)
+    # observed differences 1e-15 (rounding of two formulations)
+    np.testing.assert_allclose(fit.weight, [w, 1 - w], rtol=1e-10)
+    np.testing.assert_allclose(fit.mu, mu, rtol=1e-10)
+    np.testing.assert_allclose(fit.sigma, sigma, rtol=1e-10)
+    assert (fit.n_iter, fit.converged) == (it, converged)
+    assert converged == (max_iter == 1000) and (converged or it == max_iter)
+
+
+@pytest.mark.parametrize("seed, outlier", [(0, 8.0), (1, -8.0), (2, -8.0)])
+def test_component_collapses_onto_a_single_outlier(seed, outlier):
+    """One sample 8 standard deviations out: the maximum-likelihood mixture puts a component
+    on it alone (mu = ln x, sigma on the floor, weight 1/n), although that component holds
+    less than one sample's responsibility on the way there."""
+    y = np.r_[np.random.default_rng(seed).normal(0.0, 1.0, 60), outlier]
+    fit = fit_double_lognormal(np.exp(y))
+    k = int(np.argmin(np.abs(fit.mu - outlier)))
+    # observed: mu and sigma exact, weight within 1.1e-15 relative (rounding floors)
+    assert fit.mu[k] == pytest.approx(outlier, abs=1e-12)
+    assert fit.sigma[k] == pytest.approx(1e-3 * y.std(), rel=1e-9)
+    assert fit.weight[k] == pytest.approx(1 / y.size, rel=1e-9)
+
+
+def test_em_clamps_the_starting_weight():
+    """The split start of the spike data has weight 205/210; with ``weight_eps=0.2`` it is
+    clamped to 0.8 before the first E-step."""
+    x = DEGENERATE[0]
+    y = np.log(x)
+    ys, floor = np.sort(y), 1e-3 * y.std()
+    w0, mu0, s0 = _split(ys, _two_means_split(ys), floor)
+    assert w0 > 0.9
+    w, mu, sigma, *_ = _reference_em(y, w0, mu0, s0, floor=floor, eps=0.2, max_iter=1)
+    fit = fit_double_lognormal(x, n_starts=1, max_iter=1, weight_eps=0.2)
+    np.testing.assert_allclose(fit.weight, [w, 1 - w], rtol=1e-10)
+    np.testing.assert_allclose(fit.mu, mu, rtol=1e-10)
+    np.testing.assert_allclose(fit.sigma, sigma, rtol=1e-10)
+
+
+def test_single_lognormal_candidate_is_kept():
+    """When one EM step from the only start is worse than the single log-normal, the fit is
+    the single log-normal (two identical components), reached with no EM iteration."""
+    x = np.exp(np.random.default_rng(0).normal(0.1, 0.05, 60))
+    y = np.log(x)
+    ys, floor = np.sort(y), 1e-3 * y.std()
+    *_, ll_step = _reference_em(y, *_split(ys, _two_means_split(ys), floor), floor=floor,
+                                eps=1e-6, max_iter=1)
+    assert ll_step < stats.norm.logpdf(y, y.mean(), y.std()).sum()
+    fit = fit_double_lognormal(x, n_starts=1, max_iter=1)
+    np.testing.assert_allclose(fit.mu, [y.mean()] * 2, rtol=1e-12)
+    np.testing.assert_allclose(fit.sigma, [y.std()] * 2, rtol=1e-12)
+    assert fit.n_iter == 0 and fit.converged
+    grid = np.linspace(0.9, 1.4, 11)
+    np.testing.assert_allclose(fit.pdf(grid), fit_lognormal(x).pdf(grid), rtol=1e-12)
+
+
+def test_documented_defaults():
+    """The defaults in the numpydoc text of the public functions are those of the signature."""
+    import inspect
+    import re
+
+    for func in (fit_double_lognormal, DoubleLogNormal.rvs):
+        documented = dict(re.findall(r"^\s*(\w+) : [^\n]*, default (\S+)$", func.__doc__,
+                                     flags=re.M))
+        assert documented
+        params = inspect.signature(func).parameters
+        for name, value in documented.items():
+            assert params[name].default == float(value), name
+
+
+def test_option_guards_at_their_boundaries():
+    x = np.linspace(1.0, 1.5, 30)
+    for bad in (dict(tol=0.0), dict(sigma_floor=0.0), dict(weight_eps=0.0),
+                dict(weight_eps=0.5)):
+        with pytest.raises(ValueError, match="need tol > 0"):
+            fit_double_lognormal(x, **bad)
+    assert fit_double_lognormal(x, weight_eps=0.49).weight.min() >= 0.49 - 1e-12
+
+
+# ----------------------------------------------------------------- results built from parameters
+
+
+def test_distribution_from_parameters():
+    d = DoubleLogNormal([0.3, 0.7], [0.0, 0.2], [0.1, 0.1])
+    assert d.n == 0 and d.n_iter == 0 and d.converged
+    assert all(math.isnan(v) for v in (d.loglik, d.aic, d.bic, d.ks))
+    assert fitting.LogNormalFit(0.1, 0.2).n == 0
+    # a zero weight is allowed: the density is the other component's
+    one = DoubleLogNormal([0.0, 1.0], [0.0, 0.2], [0.1, 0.1])
+    np.testing.assert_allclose(one.pdf([1.1, 1.3]),
+                               stats.lognorm.pdf([1.1, 1.3], 0.1, scale=math.exp(0.2)), rtol=1e-12)
+    # weights within 1e-9 of a unit sum are normalised
+    near = DoubleLogNormal([0.3, 0.7 + 4e-10], [0.0, 0.2], [0.1, 0.1])
+    assert near.weight.sum() == pytest.approx(1.0, abs=4e-16)
+    assert near.weight[0] == pytest.approx(0.3 / (1 + 4e-10), rel=1e-15)
+    for kwargs, match in ((dict(weight=[0.3, 0.3, 0.4]), r"shape \(2,\)"),
+                          (dict(mu=[0.0, np.nan]), "finite"),
+                          (dict(mu=[np.inf, 0.0]), "finite")):
+        args = dict(weight=[0.3, 0.7], mu=[0.0, 0.2], sigma=[0.1, 0.1]) | kwargs
+        with pytest.raises(ValueError, match=match):
+            DoubleLogNormal(**args)
+    for mu, sigma in ((0.0, 0.0), (np.nan, 0.1), (0.0, np.inf), (0.0, -0.1)):
+        with pytest.raises(ValueError, match="need finite mu and sigma > 0"):
+            fitting.LogNormalFit(mu, sigma)
+
+
+def test_scalar_results_are_numpy_scalars():
+    for d in (DISTS["known-bimodal"], fitting.LogNormalFit(0.1, 0.2)):
+        for value in (d.pdf(1.1), d.cdf(1.1), d.logpdf(1.1), d.ppf(0.5)):
+            assert isinstance(value, np.floating)
+        assert isinstance(d.pdf([1.1]), np.ndarray)
+
+
+def test_ppf_when_the_bracket_is_symmetric_about_zero():
+    """The median's bracket is [-0.1, 0.1] here; its width, not its sum, stops the bisection."""
+    d = DoubleLogNormal([0.3, 0.7], [-0.1, 0.1], [0.1, 0.1])
+    assert d.cdf(d.ppf(0.5)) == pytest.approx(0.5, abs=1e-12)
+
+
+def test_lognormal_ppf_edges():
+    one = fitting.LogNormalFit(0.1, 0.2)
+    assert one.ppf(0.0) == 0.0 and one.ppf(1.0) == np.inf
+    assert np.all(np.isnan(one.ppf([-0.1, 1.5, np.nan])))
+
+
+def test_rvs_default_seed():
+    d = DISTS["known-bimodal"]
+    np.testing.assert_array_equal(d.rvs(50), d.rvs(50, seed=0))
+
+
+def test_other_results_are_frozen(bimodal):
+    one = fit_lognormal(bimodal)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        one.mu = 0.0
+    table = compare_fits(bimodal)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        table.rows = ()
+    assert repr(table) == table.to_text()  # what a notebook shows
+
+
+def test_shifted_lognormal_row_has_two_parameters():
+    x = 1.0 + np.exp(np.random.default_rng(5).normal(-2.0, 0.4, 800))
+    row = compare_fits(x)["shifted log-normal (DAF-1)"]
+    assert row["n_params"] == 2
+    assert row["aic"] == pytest.approx(4 - 2 * row["loglik"], rel=1e-12)
+    assert row["bic"] == pytest.approx(2 * math.log(x.size) - 2 * row["loglik"], rel=1e-12)
+
+
+def test_ks_critical_value_is_the_bootstrap_quantile():
+    """Replicate j draws from child j of SeedSequence(seed) (the docstring's rule); the
+    critical value is the 1 - level quantile of the refitted KS statistics. 10 replicates
+    is the documented minimum; the defaults are 40 replicates, seed 0, level 0.05."""
+    fit = DoubleLogNormal([0.5, 0.5], np.log([1.0, 1.3]), [0.1, 0.1])
+    children = np.random.SeedSequence(3).spawn(10)
+    ks = [fit_double_lognormal(fit.rvs(30, seed=np.random.default_rng(c)), n_starts=2).ks
+          for c in children]
+    critical, _ = fitting.ks_critical_value(fit, 30, n_bootstrap=10, seed=3, n_starts=2)
+    assert critical == pytest.approx(np.quantile(ks, 0.95), rel=1e-12)
+    assert fitting.ks_critical_value(fit, 30, n_starts=2) == fitting.ks_critical_value(
+        fit, 30, n_bootstrap=40, seed=0, level=0.05, n_starts=2)
