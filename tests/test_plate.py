@@ -173,3 +173,29 @@ def test_bad_plate_input():
     plate.check_lane(0.5)
     with pytest.raises(ValueError, match=r"rigidity must be a symmetric \(3, 3\)"):
         acm.acm_stiffness(1.0, 1.0, np.eye(2))
+
+
+def test_element_guards_of_their_own():
+    """The element functions check their input themselves (bridges.plate checks first)."""
+    for nu in (-1.0, 0.5):
+        with pytest.raises(ValueError, match="poisson_ratio must lie in"):
+            acm.isotropic_rigidity(E, nu, T)
+    for a, b in ((0.0, 1.0), (1.0, 0.0)):
+        with pytest.raises(ValueError, match="element sides must be positive"):
+            acm.acm_shape_functions([0.0], [0.0], a, b)
+    # asymmetric by 0.5 N m out of 1.5 N m: far above the 1e-12 relative tolerance
+    asymmetric = np.array([[1.0, 1.5, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(ValueError, match=r"rigidity must be a symmetric \(3, 3\)"):
+        acm.acm_stiffness(1.0, 1.0, asymmetric)
+
+
+def test_stiffness_energy_with_unit_rigidity_entries():
+    """D = identity [N m]: w = x^2 has w_xx = 2, so the strain energy 1/2 int k^T D k dA is
+    2 a b; w = x y has 2 w_xy = 2, also 2 a b."""
+    a, b = 0.5, 0.3
+    k = acm.acm_stiffness(a, b, np.eye(3))
+    fields = [(lambda x, y: x**2, lambda x, y: 2 * x, lambda x, y: 0.0),
+              (lambda x, y: x * y, lambda x, y: y, lambda x, y: x)]
+    for w, w_x, w_y in fields:
+        u = corner_dofs(a, b, w, w_x, w_y)
+        assert 0.5 * u @ k @ u == pytest.approx(2 * a * b, rel=1e-12)
