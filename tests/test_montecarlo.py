@@ -113,3 +113,97 @@ def test_bad_input(beam, kwargs):
     (name,) = kwargs
     with pytest.raises(ValueError, match=f"^{name} must"):
         small_run(beam, **kwargs)
+
+
+def test_inputs_record_what_was_asked(reference):
+    """The run's inputs, as a user reads them back: the points given, no coherence."""
+    assert reference.inputs["points"] == [[L / 2, 0.0], [0.2 * L, 0.0]]
+    assert reference.inputs["coherence"] is None
+    assert reference.inputs["n_samples"] == 9 and reference.inputs["seed"] == 5
+
+
+def test_describe_vehicle_pairs_as_placements():
+    """``(vehicle, lane_y)`` pairs enter at x = 0 (Placement's default entry_x)."""
+    pairs = montecarlo.describe([(VEHICLE, 0.5), (VEHICLE, 1.0, -3.0)])
+    one = {"type": "Oscillator", "mass": 1e4, "damping": 4e4, "stiffness": 1e7}
+    assert pairs == {"vehicles": [{"vehicle": one, "lane_y": 0.5, "entry_x": 0.0},
+                                  {"vehicle": one, "lane_y": 1.0, "entry_x": -3.0}]}
+    # parameters left at None are kept (a one-wheel axle, no roll inertia)
+    from bvi_nb.vehicles import Axle
+
+    axle = Axle(offset=0.0, mass=500.0, suspension_stiffness=1e5, suspension_damping=1e3,
+                tyre_stiffness=1e6)
+    assert montecarlo.describe(axle) == {
+        "type": "Axle", "offset": 0.0, "mass": 500.0, "suspension_stiffness": 1e5,
+        "suspension_damping": 1e3, "tyre_stiffness": 1e6, "tyre_damping": 0.0, "track": None,
+        "roll_inertia": None}
+
+
+def test_a_finished_checkpoint_is_reused(beam, reference, tmp_path, monkeypatch):
+    ckpt = tmp_path / "done.npz"
+    small_run(beam, checkpoint=ckpt)
+
+    def no_more_work(task):
+        raise AssertionError("a finished checkpoint needs no chunk")
+
+    monkeypatch.setattr(montecarlo, "_run_chunk", no_more_work)
+    again = small_run(beam, checkpoint=ckpt)
+    np.testing.assert_array_equal(again.daf, reference.daf)
+    np.testing.assert_array_equal(again.std, reference.std)
+
+
+def test_result_is_frozen(reference):
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        reference.daf = None
+
+
+def test_result_accessors_and_a_lift_off_round_trip(reference, tmp_path):
+    assert reference.n_samples == 9
+    np.testing.assert_array_equal(reference.daf_mean(), reference.daf.mean(axis=0))
+    assert reference.lift_off.shape == (9, 1)
+    # the damaged road pulls this tyre in every sample (linear contact)
+    assert reference.lift_off_fraction() == 1.0
+    back = montecarlo.load(reference.save(tmp_path / "with_lift_off.npz"))
+    np.testing.assert_array_equal(back.lift_off, reference.lift_off)
+
+
+def test_load_refuses_pickled_arrays(reference, tmp_path):
+    """Loading never unpickles: object arrays in place of the stored ones are refused."""
+    path = reference.save(tmp_path / "ok.npz")
+    with np.load(path) as data:
+        arrays = {name: data[name] for name in data.files}
+    for name in ("metadata", "lift_off"):
+        bad = dict(arrays)
+        bad[name] = arrays[name].astype(object)
+        np.savez(tmp_path / f"{name}.npz", **bad)
+        with pytest.raises(ValueError, match="allow_pickle"):
+            montecarlo.load(tmp_path / f"{name}.npz")
+    np.savez(tmp_path / "short.npz", **(arrays | {"lift_off": arrays["lift_off"][:5]}))
+    with pytest.raises(ValueError, match="array 'lift_off' has shape"):
+        montecarlo.load(tmp_path / "short.npz")
+
+
+def test_two_samples_with_the_defaults_on_a_good_road(beam):
+    """Seed 0 is allowed; the default grid dx is the signature's
+    0.05 m; the SD of two samples (ddof = 1) is that of direct crossings; on a very good
+    road no tyre pulls: no warning and a lift-off fraction of 0."""
+    import inspect
+    import warnings
+
+    from bvi_nb.simulate import TensileContactWarning
+
+    psd = roughness.honda("very good")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TensileContactWarning)
+        res = montecarlo.run(beam, VEHICLE, psd, n_samples=2, seed=0, speed=15.0,
+                             points=[(L / 2, 0.0)], n_modes=6, progress=False)
+    assert res.inputs["dx"] == inspect.signature(montecarlo.run).parameters["dx"].default
+    assert res.inputs["dx"] == 0.05
+    profiles = roughness.sample(psd, length=L, dx=0.05, n_samples=2, seed=0)
+    direct = crossing(beam, VEHICLE, speed=15.0, points=[(L / 2, 0.0)], n_modes=6,
+                      profile=profiles, dt=res.inputs["dt"])
+    std = direct.displacement.std(axis=0, ddof=1)
+    np.testing.assert_allclose(res.std, std, rtol=0, atol=1e-13 * std.max())
+    assert res.lift_off_fraction() == 0.0

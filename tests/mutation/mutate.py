@@ -21,7 +21,8 @@ Usage (from the repository root; CPU-heavy, so under ``nice``)::
         --max-seconds 1800 --out /tmp/mutation.json
 
 ``--list`` only counts the mutants; ``--limit N`` caps the mutants per module; ``--only
-3,7`` reruns the mutants printed as ``#3`` and ``#7``. See ``tests/README.md``.
+3,7`` reruns the mutants printed as ``#3`` and ``#7``; ``--extra test_x.py`` adds slower
+test files to the selection (for reruns of the survivors). See ``tests/README.md``.
 """
 
 from __future__ import annotations
@@ -246,6 +247,12 @@ def main() -> None:
                         help="run the selection's files whole (no -k filter)")
     parser.add_argument("--only", type=str, default=None,
                         help="comma-separated mutant ids (the #N printed) to rerun")
+    parser.add_argument("--extra", type=str, default=None,
+                        help="comma-separated test files added to the selection (e.g. to "
+                             "rerun the survivors with slower tests: --extra test_reliability.py)")
+    parser.add_argument("--tests", type=str, default=None,
+                        help="comma-separated pytest arguments replacing the selection (e.g. "
+                             "test_reliability.py,-k,not slow)")
     parser.add_argument("--out", type=Path, default=None, help="JSON file for the results")
     args = parser.parse_args()
 
@@ -273,9 +280,12 @@ def main() -> None:
                 mutants = [m for m in mutants if m.index in wanted]
             if args.limit is not None:
                 mutants = mutants[:args.limit]
-            tests = SELECTION[name]
+            tests = SELECTION[name] if args.tests is None else args.tests.split(",")
             if args.full:
                 tests = [t for t in tests if t.endswith(".py")]
+            if args.extra is not None:
+                files = [t for t in tests if t.endswith(".py")]
+                tests = files + args.extra.split(",") + tests[len(files):]
             print(f"{name}: {generated} mutants; tests {', '.join(tests)}", flush=True)
             if args.list:
                 report[name] = {"generated": generated}
