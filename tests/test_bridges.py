@@ -190,3 +190,40 @@ def test_classify_mode(paper_bridge):
     assert [bridges.classify_mode(beam, i) for i in range(3)] == [
         "bending (n=1)", "bending (n=2)", "bending (n=3)",
     ]  # fmt: skip
+
+
+# ----------------------------------------------------------------- small guards and accessors
+
+
+def test_model_guards_and_accessors():
+    """Mutation survivors of bridges.py that a user meets directly."""
+    with pytest.raises(ValueError, match=r"damping_ratio must lie in \[0, 1\)"):
+        bridges.beam(10.0, 1e9, 1e3, 4, damping_ratio=1.0)
+    with pytest.raises(ValueError, match="centroid_height must be below"):
+        bridges.GirderProfile(area=0.5, inertia=0.2, torsion_constant=0.0, depth=1.0,
+                              centroid_height=1.0)
+    for obj, name in ((bridges.RayleighDamping(0.1, 0.001), "alpha"),
+                      (bridges.GirderProfile(0.5, 0.2, 0.0, 1.0, 0.5), "area")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, name, 1.0)
+    # torsion and torsional mass are neglected unless given
+    section = bridges.BeamSection(0.5, 0.2)
+    assert (section.torsion_constant, section.polar_inertia) == (0.0, 0.0)
+    assert bridges.GirderProfile(0.5, 0.2, 0.0, 1.0, 0.5).polar_inertia == 0.0
+    beam = bridges.beam(10.0, 1e9, 1e3, 4)
+    deck = bridges.plate(2.0, 1.0, 4, 2, 0.01, 2e11, 0.3, 7800.0)
+    assert (beam.dofs_per_node, deck.dofs_per_node) == (2, 3)
+    # node_at: y defaults to 0 (a beam's line), a tolerance of 1e-6 m
+    assert beam.node_xy(beam.node_at(5.0)) == (5.0, 0.0)
+    assert beam.node_at(5.0 + 5e-7) == beam.node_at(5.0)
+    for x, y in ((5.0 + 2e-6, 0.0), (5.0, 0.3)):
+        with pytest.raises(ValueError, match="no node at"):
+            deck.node_at(x / 5.0, y) if y else beam.node_at(x)
+    # lanes on the deck edges are on the deck
+    deck.check_lane(0.0)
+    deck.check_lane(1.0)
+
+
+def test_plate_rayleigh_damping_defaults_to_modes_one_and_two():
+    deck = bridges.plate(2.0, 1.0, 4, 2, 0.01, 2e11, 0.3, 7800.0, damping_ratios=(0.02, 0.03))
+    np.testing.assert_allclose(deck.damping_ratios(2), [0.02, 0.03], rtol=1e-9)
