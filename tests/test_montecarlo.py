@@ -165,7 +165,7 @@ def test_result_accessors_and_a_lift_off_round_trip(reference, tmp_path):
     assert reference.lift_off.shape == (9, 1)
     # the damaged road pulls this tyre in every sample (linear contact)
     assert reference.lift_off_fraction() == 1.0
-    back = montecarlo.load(reference.save(tmp_path / "with_lift_off.npz"))
+    back = montecarlo.load(reference.save(tmp_path / "new" / "folder" / "with_lift_off.npz"))
     np.testing.assert_array_equal(back.lift_off, reference.lift_off)
 
 
