@@ -227,3 +227,16 @@ def test_model_guards_and_accessors():
 def test_plate_rayleigh_damping_defaults_to_modes_one_and_two():
     deck = bridges.plate(2.0, 1.0, 4, 2, 0.01, 2e11, 0.3, 7800.0, damping_ratios=(0.02, 0.03))
     np.testing.assert_allclose(deck.damping_ratios(2), [0.02, 0.03], rtol=1e-9)
+
+
+def test_proportional_laws_give_their_ratio_at_their_frequency():
+    """Rayleigh ratio xi(w) = alpha / (2 w) + beta w / 2 (written here, not taken from the
+    code): each one-term law gives the requested ratio at the requested frequency."""
+    f, w = 2.5, 2 * np.pi * 2.5
+    mass = bridges.mass_proportional(0.05, f)
+    stiff = bridges.stiffness_proportional(0.03, f)
+    assert mass.beta == 0.0 and stiff.alpha == 0.0
+    assert mass.alpha / (2 * w) == pytest.approx(0.05, rel=1e-12)
+    assert stiff.beta * w / 2 == pytest.approx(0.03, rel=1e-12)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        bridges.BeamSection(0.5, 0.2).area = 1.0
