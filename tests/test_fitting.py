@@ -588,7 +588,7 @@ def test_em_matches_a_textbook_reference(max_iter):
                                                    eps=1e-6, max_iter=max_iter)
     assert ll > stats.norm.logpdf(y, y.mean(), y.std()).sum()  # beats the single log-normal
     fit = fit_double_lognormal(x, n_starts=1, max_iter=max_iter)
-    # observed differences 1e-15 (rounding of two formulations)
+    # the same EM written two ways: observed <= 5.6e-16 relative; 1e-10 is a rounding floor
     np.testing.assert_allclose(fit.weight, [w, 1 - w], rtol=1e-10)
     np.testing.assert_allclose(fit.mu, mu, rtol=1e-10)
     np.testing.assert_allclose(fit.sigma, sigma, rtol=1e-10)
