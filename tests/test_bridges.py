@@ -240,3 +240,37 @@ def test_proportional_laws_give_their_ratio_at_their_frequency():
     assert stiff.beta * w / 2 == pytest.approx(0.03, rel=1e-12)
     with pytest.raises(dataclasses.FrozenInstanceError):
         bridges.BeamSection(0.5, 0.2).area = 1.0
+
+
+def test_sparse_eigen_path_gives_the_dense_modes(monkeypatch):
+    # above DENSE_EIGEN_LIMIT dofs a few modes come from sparse shift-invert; lower the
+    # limit so a small beam takes that path, and compare with the dense solution
+    dense = bridges.beam(20.0, 2e10, 1e4, 30)
+    f_dense, phi_dense = dense.frequencies(), dense.modes()
+    monkeypatch.setattr(bridges, "DENSE_EIGEN_LIMIT", 5)
+    sparse = bridges.beam(20.0, 2e10, 1e4, 30)
+    f, phi = sparse.frequencies(6), sparse.modes(6)
+    assert ("sparse", 6) in sparse._cache and "dense" not in sparse._cache
+    # eigsh's own tolerance: observed 2.1e-10 (frequencies)
+    np.testing.assert_allclose(f, f_dense[:6], rtol=2e-9)
+    # up to sign: _fix_signs' reference entry is round-off small for the antisymmetric modes
+    signs = np.sign(np.sum(phi * phi_dense[:, :6], axis=0))
+    np.testing.assert_allclose(phi * signs, phi_dense[:, :6], rtol=0,
+                               atol=1e-6 * np.abs(phi_dense[:, :6]).max())
+    # all modes but one: beyond what shift-invert can give (k < n_dof - 1), hence dense
+    np.testing.assert_allclose(sparse.frequencies(sparse.n_dof - 1), f_dense[:-1], rtol=1e-12)
+
+
+def test_slab_girder_default_damping_is_two_percent_on_the_first_two_modes():
+    deck = bridges.slab_girder(10.0, 4.0, 6, 4, 0.2, 30e9, 0.2, 2400.0)
+    np.testing.assert_allclose(deck.damping_ratios(2), [0.02, 0.02], rtol=1e-12)
+    assert deck.damping_ratios(4)[2] != pytest.approx(0.02, rel=1e-3)  # pinned at 1 and 2
+
+
+def test_cross_beams_may_sit_on_every_mesh_line_and_no_further():
+    section = paper.DIAPHRAGM
+    bridges.slab_girder(10.0, 4.0, 6, 4, 0.2, 30e9, 0.2, 2400.0,
+                        cross_beam_lines=(1, 7), cross_beam_section=section)
+    with pytest.raises(ValueError, match=r"cross_beam_lines: mesh line 8 does not exist"):
+        bridges.slab_girder(10.0, 4.0, 6, 4, 0.2, 30e9, 0.2, 2400.0,
+                            cross_beam_lines=(8,), cross_beam_section=section)
