@@ -60,6 +60,7 @@ numba imports, else ``"numpy"``.
 from __future__ import annotations
 
 import contextlib
+import os
 import threading
 from dataclasses import dataclass
 
@@ -146,10 +147,20 @@ def numba_available() -> bool:
 
 
 def resolve_backend(backend: str) -> str:
-    """``"numpy"`` or ``"compiled"`` for a requested ``backend`` (see :data:`BACKENDS`)."""
+    """``"numpy"`` or ``"compiled"`` for a requested ``backend`` (see :data:`BACKENDS`).
+
+    ``"auto"`` is the environment variable ``BVI_NB_BACKEND`` if it is set (``numpy`` or
+    ``compiled``), else ``"compiled"`` when numba imports and ``"numpy"`` otherwise.
+    """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if backend == "auto":
+        preferred = os.environ.get("BVI_NB_BACKEND", "").strip()
+        if preferred:
+            if preferred not in BACKENDS[1:]:
+                raise ValueError(f"BVI_NB_BACKEND must be 'numpy' or 'compiled', got "
+                                 f"{preferred!r}")
+            return resolve_backend(preferred)
         return "compiled" if numba_available() else "numpy"
     if backend == "compiled" and not numba_available():
         raise ValueError("backend='compiled' needs numba: pip install 'bvi-nb[fast]' "
@@ -322,9 +333,10 @@ def warm_up() -> float:
 
     numba keeps the machine code in its cache next to the package, so this costs about
     30 s once per machine (or after an update of bvi_nb or numba) and well under a second
-    in later sessions. Does nothing (returns 0) without numba.
+    in later sessions. Does nothing (returns 0) without numba, or when ``"auto"`` means
+    numpy (``BVI_NB_BACKEND=numpy``).
     """
-    if not numba_available():
+    if resolve_backend("auto") != "compiled":
         return 0.0
     import time
 

@@ -212,6 +212,17 @@ def test_an_unknown_backend_is_refused(bridge):
                        seed=0, speed=10.0, backend="fortran")
 
 
+def test_auto_follows_the_environment(monkeypatch):
+    monkeypatch.setenv("BVI_NB_BACKEND", "numpy")
+    assert march.resolve_backend("auto") == "numpy"
+    assert march.resolve_backend("compiled") == "compiled"  # an explicit choice wins
+    monkeypatch.setenv("BVI_NB_BACKEND", "fortran")
+    with pytest.raises(ValueError, match="BVI_NB_BACKEND must be"):
+        march.resolve_backend("auto")
+    monkeypatch.delenv("BVI_NB_BACKEND")
+    assert march.resolve_backend("auto") == "compiled"
+
+
 def test_without_numba_auto_is_numpy_and_compiled_is_refused():
     script = """
 import sys

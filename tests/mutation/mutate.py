@@ -50,6 +50,13 @@ ROOT = Path(__file__).resolve().parents[2]
 SELECTION = {
     "simulate": ["test_ref_plate_contact.py", "test_time_step.py", "test_ref_road_input.py",
                  "test_simulate.py", "-k", "not stiff_oscillator and not second_order"],
+    # the assembly and the reference march (mutants run with BVI_NB_BACKEND=numpy: a
+    # private package copy would otherwise recompile the numba kernel for every mutant)
+    "coupling": ["test_ref_plate_contact.py", "test_time_step.py", "test_ref_road_input.py",
+                 "test_simulate.py", "test_vehicle_coupling.py", "-k",
+                 "not stiff_oscillator and not second_order"],
+    "_numpy_march": ["test_ref_plate_contact.py", "test_ref_road_input.py", "test_simulate.py",
+                     "test_vehicle_coupling.py", "-k", "not stiff_oscillator and not second_order"],
     "roughness": ["test_roughness.py", "test_plots_roughness.py", "test_ref_road_input.py"],
     "beam": ["test_beam.py", "test_ref_members.py"],
     "plate": ["test_plate.py", "test_ref_members.py"],
@@ -175,6 +182,8 @@ def _preload() -> None:
     """Import the heavy dependencies once in the parent; children inherit them by fork."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     os.environ["PYTEST_DISABLE_PLUGIN_AUTOLOAD"] = "1"
+    # the numpy march (a private package copy would recompile the numba kernel per mutant)
+    os.environ.setdefault("BVI_NB_BACKEND", "numpy")
     import matplotlib
 
     matplotlib.use("Agg")
