@@ -15,8 +15,8 @@ multiply-add is fused, as in the numpy march, so the two backends give the same 
 The kernel releases the GIL (``nogil``): a large batch is split into contiguous ranges of
 whole blocks marched on Python threads at once (:func:`threads`), which needs no numba
 threading layer, so a process that marched in parallel can still fork workers.
-``cache=True`` compiles once per machine (about 30 s the first time; later sessions load the
-cached machine code in well under a second).
+``cache=True`` compiles once per machine (11 s on a quiet 2-core machine, more when it is
+busy); later sessions load the cached machine code in well under a second.
 """
 
 from __future__ import annotations

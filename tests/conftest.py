@@ -24,7 +24,7 @@ import pytest  # noqa: E402
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_kernel_ready():
     """Fill numba's on-disk cache once, before any test or notebook kernel needs the
-    compiled march (on a fresh clone its first compilation takes ~30 s; later processes,
+    compiled march (on a fresh clone its first compilation takes 10-30 s; later processes,
     the notebook kernels included, load the cached machine code)."""
     from bvi_nb import march
 
