@@ -333,8 +333,8 @@ def warm_up() -> float:
 
     numba keeps the machine code in its cache next to the package, so this costs 10-30 s
     once per machine (11 s measured on a quiet 2-core machine; again after an update of
-    bvi_nb or numba) and well under a second in later sessions. Does nothing (returns 0) without numba, or when ``"auto"`` means
-    numpy (``BVI_NB_BACKEND=numpy``).
+    bvi_nb or numba) and well under a second in later sessions. Does nothing (returns 0)
+    without numba, or when ``"auto"`` means numpy (``BVI_NB_BACKEND=numpy``).
     """
     if resolve_backend("auto") != "compiled":
         return 0.0
