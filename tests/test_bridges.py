@@ -274,3 +274,50 @@ def test_cross_beams_may_sit_on_every_mesh_line_and_no_further():
     with pytest.raises(ValueError, match=r"cross_beam_lines: mesh line 8 does not exist"):
         bridges.slab_girder(10.0, 4.0, 6, 4, 0.2, 30e9, 0.2, 2400.0,
                             cross_beam_lines=(8,), cross_beam_section=section)
+
+
+def test_simply_supported_plate_fixes_w_and_the_tangential_slope_on_every_edge():
+    # supports="all": w and the slope along the edge vanish on x = 0, L (theta_x) and on
+    # y = 0, W (theta_y); counted independently from the mesh
+    nx, ny = 4, 3
+    deck = bridges.plate(8.0, 6.0, nx, ny, 0.2, 30e9, 0.2, 2400.0, supports="all")
+    nodes = [(i, j) for i in range(nx + 1) for j in range(ny + 1)]
+    fixed = set()
+    for i, j in nodes:
+        if i in (0, nx):
+            fixed |= {(i, j, "w"), (i, j, "theta_x")}
+        if j in (0, ny):
+            fixed |= {(i, j, "w"), (i, j, "theta_y")}
+    assert deck.n_dof == 3 * len(nodes) - len(fixed)
+
+
+def test_one_zero_rayleigh_ratio_is_refused_not_taken_as_undamped():
+    # xi(w) = alpha/(2w) + beta w/2 vanishing at one mode needs alpha, beta of opposite
+    # signs: refused, whereas two zero ratios are the undamped deck
+    for ratios in ((0.0, 0.03), (0.03, 0.0)):
+        with pytest.raises(ValueError, match="Rayleigh (alpha|beta) must be a finite"):
+            bridges.slab_girder(10.0, 4.0, 6, 4, 0.2, 30e9, 0.2, 2400.0,
+                                damping_ratios=ratios)
+    deck = bridges.slab_girder(10.0, 4.0, 6, 4, 0.2, 30e9, 0.2, 2400.0, damping_ratios=(0, 0))
+    np.testing.assert_array_equal(deck.damping_ratios(3), 0.0)
+
+
+def test_a_single_girder_acts_with_the_whole_deck_width():
+    width, t = 4.0, 0.2
+    kw = dict(girder_lines=(3,))
+    profile = bridges.slab_girder(10.0, width, 6, 4, t, 30e9, 0.2, 2400.0,
+                                  girder_section=paper.GIRDER, **kw)
+    section = bridges.slab_girder(10.0, width, 6, 4, t, 30e9, 0.2, 2400.0,
+                                  girder_section=paper.GIRDER.beam_section(t, width), **kw)
+    assert abs(profile.stiffness - section.stiffness).max() == 0.0
+    np.testing.assert_allclose(profile.frequencies(3), section.frequencies(3), rtol=1e-12)
+
+
+def test_two_girders_act_with_the_slab_between_them():
+    width, t = 4.0, 0.2  # 4 strips of 1 m: girders on lines 2 and 4 are 2 m apart
+    kw = dict(girder_lines=(2, 4))
+    profile = bridges.slab_girder(10.0, width, 6, 4, t, 30e9, 0.2, 2400.0,
+                                  girder_section=paper.GIRDER, **kw)
+    section = bridges.slab_girder(10.0, width, 6, 4, t, 30e9, 0.2, 2400.0,
+                                  girder_section=paper.GIRDER.beam_section(t, 2.0), **kw)
+    assert abs(profile.stiffness - section.stiffness).max() == 0.0
