@@ -162,3 +162,21 @@ def test_the_rearmost_vehicle_ends_exactly_on_the_far_support(beam, speed):
     """``x = v t`` rounds to L (1 +- 2e-16) at these speeds; the solver snaps it to L."""
     res = crossing(beam, MovingForce(1e5), speed=speed, n_modes=2, dt=L / speed / 97)
     assert res.vehicle_position[-1, 0] == L
+
+
+def test_default_dt_resolves_a_multi_dof_vehicle_and_the_result_counts_its_samples(beam):
+    from bvi_nb.vehicles import two_axle_truck
+
+    truck = two_axle_truck()
+    f_top = float(truck.natural_frequencies_hz.max())
+    rear = min(truck.wheel_offsets_from_front)  # <= 0
+    time = (L - rear) / 10.0
+    candidates = [1 / beam.frequencies(1)[0] / 50, time / 200, 1 / f_top / 20]
+    assert min(candidates) == candidates[2]  # the vehicle's highest mode binds
+    expected = _whole_steps(min(candidates), time)
+    assert default_dt(beam, truck, speed=10.0) == pytest.approx(expected, rel=1e-12)
+    prof = _rough(2.0)
+    res = crossing(beam, truck, speed=10.0, n_modes=2,
+                   profile=Profiles(prof.x, np.vstack([prof.elevation] * 3),
+                                    np.vstack([prof.slope] * 3)))
+    assert res.n_samples == 3 and res.displacement.shape[0] == 3
