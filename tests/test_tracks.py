@@ -99,3 +99,20 @@ def test_monte_carlo_with_tracks_and_lift_off_matches_direct_crossings(tmp_path)
     back = montecarlo.load(result.save(tmp_path / "run.npz"))
     np.testing.assert_array_equal(back.lift_off, result.lift_off)
     assert back.inputs["contact"] == "unilateral"
+
+
+def test_a_wheel_on_the_lane_line_reads_the_left_track():
+    from bvi_nb.vehicles import Oscillator
+
+    beam = bridges.beam(20.0, 2e10, 1e4, 10)
+    left = roughness.sample(roughness.honda("good"), length=25.0, dx=0.05, n_samples=2,
+                            seed=1)
+    right = roughness.sample(roughness.honda("good"), length=25.0, dx=0.05, n_samples=2,
+                             seed=2)
+    tracks = roughness.TrackProfiles(left, right, track=1.8)
+    kw = dict(speed=10.0, n_modes=4)
+    osc = Oscillator(1e4, 4e4, 4e5)  # one contact on the lane line (lateral = 0)
+    np.testing.assert_array_equal(crossing(beam, osc, profile=tracks, **kw).displacement,
+                                  crossing(beam, osc, profile=left, **kw).displacement)
+    assert not np.array_equal(crossing(beam, osc, profile=right, **kw).displacement,
+                              crossing(beam, osc, profile=left, **kw).displacement)
