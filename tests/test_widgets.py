@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from bvi_nb import montecarlo, paper
+from bvi_nb import march, montecarlo, paper
 from bvi_nb.widgets import PAVEMENT_OPTIONS, Explorer, pavement_psd
 
 
@@ -30,6 +30,8 @@ def test_layout_controls_and_state(explorer):
     assert {"pavement", "vehicle", "mass", "damping", "stiffness", "speed", "lane_y",
             "n_samples", "seed", "run_monte_carlo", "run_sweep"} <= set(explorer.controls)
     assert explorer.tabs.titles == ("Crossing", "Monte Carlo", "Speed sweep")
+    assert explorer.controls["speed"].continuous_update  # redraws while dragged (issue 13)
+    assert explorer.backend == ("compiled" if march.numba_available() else "numpy")
     s = explorer.state()
     assert s["pavement"] == "smooth" and s["vehicle"] == "Vehicle I"
     assert s["speed"] == paper.SPEED and s["lane_y"] == pytest.approx(paper.LANE_Y, abs=0.05)
