@@ -349,11 +349,16 @@ def plot_speed_sweep(sweep, ax=None, smooth: bool = True, peaks: bool = True,
             for y, style in curves:
                 top = np.flatnonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:])) + 1
                 ax.plot(v[top], y[top], "v", color=color, **style)
-    ratio = float(sweep.alpha[0] / v[0])  # alpha = ratio * v
+    return _speed_axes(ax, v, sweep.alpha, "DAF [-]", title)
+
+
+def _speed_axes(ax, speeds: np.ndarray, alpha: np.ndarray, ylabel: str, title: str | None):
+    """Label a curve-against-speed axes, with the speed parameter alpha [-] on top."""
+    ratio = float(alpha[0] / speeds[0])  # alpha = ratio * v
     sec = ax.secondary_xaxis("top", functions=(lambda s: s * ratio, lambda a: a / ratio))
     sec.set_xlabel(r"speed parameter $\alpha = v / (2 f_1 L)$ [-]")
     ax.set_xlabel("speed v [m/s]")
-    ax.set_ylabel("DAF [-]")
+    ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
     if title:
@@ -823,15 +828,7 @@ def plot_exact_sd_sweep(sweep, ax=None, title: str | None = None):
     v = np.asarray(sweep.speeds, dtype=float)
     for o, name in enumerate(sweep.output_labels):
         ax.plot(v, sweep.std_peak_ratio[:, o], "o-", ms=3, color=f"C{o}", label=name)
-    ratio = float(sweep.alpha[0] / v[0])
-    sec = ax.secondary_xaxis("top", functions=(lambda s: s * ratio, lambda a: a / ratio))
-    sec.set_xlabel(r"speed parameter $\alpha = v / (2 f_1 L)$ [-]")
-    ax.set_xlabel("speed v [m/s]")
-    ax.set_ylabel(r"peak SD of w / max |w$_{st}$| [-]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize="small")
-    if title:
-        ax.set_title(title)
+    return _speed_axes(ax, v, sweep.alpha, r"peak SD of w / max |w$_{st}$| [-]", title)
 
 
 # --------------------------------------------------------------- course chapters 03 and 09

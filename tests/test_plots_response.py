@@ -174,6 +174,18 @@ def test_plot_speed_sweep_curves_and_peaks():
     assert "alpha" in sec.get_xlabel()
 
 
+def test_plot_exact_sd_sweep_draws_the_sd_on_the_daf_scale():
+    speeds = np.array([5.0, 10.0, 20.0])
+    ratio = np.array([[0.1, 0.2], [0.15, 0.3], [0.2, 0.4]])
+    sweep = SimpleNamespace(speeds=speeds, alpha=speeds / 181.0, std_peak_ratio=ratio,
+                            output_labels=("node 10", "node 38"))
+    ax = plots.plot_exact_sd_sweep(sweep, title="t")
+    for o, line in enumerate(ax.get_lines()):
+        np.testing.assert_allclose(line.get_xdata(), speeds)
+        np.testing.assert_allclose(line.get_ydata(), ratio[:, o])
+    assert ax.get_title() == "t" and "alpha" in ax.child_axes[0].get_xlabel()
+
+
 def test_plot_mesh_draws_girders_cross_beams_and_lane():
     deck = bridges.slab_girder(12.0, 4.0, 4, 4, 0.2, 30e9, 0.2, 2400.0, girder_lines=(2, 4),
                                girder_section=bridges.BeamSection(0.3, 0.02, 0.001),
