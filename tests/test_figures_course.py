@@ -18,14 +18,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from _baseline import TOLERANCE, compare  # noqa: E402, F401  (shared pytest-mpl settings)
 
 from bvi_nb import paper, plots  # noqa: E402
 from bvi_nb.vehicles import QuarterCar  # noqa: E402
 
-TOLERANCE = 2.0
-compare = pytest.mark.mpl_image_compare(baseline_dir="baseline", tolerance=TOLERANCE,
-                                        remove_text=True, style="default",
-                                        savefig_kwargs={"dpi": 50})
 T = np.linspace(0.0, 2.6, 261)  # s
 
 
