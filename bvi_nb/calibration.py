@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from .montecarlo import _chunk_tasks, _plan, _run_chunk, _warn_tensile
+from .montecarlo import _chunk_tasks, _plan, _run_chunk, _warn_tensile, executor_scope
 from .roughness import HondaPSD
 
 __all__ = ["ScalableResponses", "reference_responses", "fit_roughness_level"]
@@ -112,7 +112,7 @@ def reference_responses(
     dt: float | None = None,
     n_modes: int | None = None,
     chunk_size: int | None = None,
-    executor: Executor | None = None,
+    executor: Executor | str | None = None,
     dx: float = 0.05,
     approach: float = 0.0,
 ) -> ScalableResponses:
@@ -122,20 +122,23 @@ def reference_responses(
     arguments (so ``daf(psd.a)`` equals that run's DAF), but keeps the histories
     (``n_samples x nt x n_outputs`` floats: ~42 MB for the paper's 1000 samples).
     ``approach`` [m] is the rough approach before the bridge (as in :func:`montecarlo.run`).
+    ``executor`` is ``None``, ``"processes"`` (a pool for this call) or an executor
+    (:func:`bvi_nb.montecarlo.executor_scope`); the numbers do not depend on it.
     """
     if not isinstance(psd, HondaPSD):
         raise ValueError("reference_responses rescales the coefficient a of a HondaPSD")
-    vehicle, kwargs, path_length, smooth = _plan(
-        bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=None, dt=dt,
-        n_modes=n_modes, approach=approach)
-    chunk_size = min(n_samples, 500) if chunk_size is None else int(chunk_size)
-    tasks = _chunk_tasks(bridge, vehicle, psd, first=0, n_samples=n_samples,
-                         chunk_size=chunk_size, seed=seed, path_length=path_length, dx=dx,
-                         n_terms=None, crossing_kwargs=kwargs)
-    if executor is None:
-        outputs = [_run_chunk(task) for task in tasks]
-    else:
-        outputs = [f.result() for f in [executor.submit(_run_chunk, t) for t in tasks]]
+    with executor_scope(executor) as pool:  # refuses a bad executor before any work
+        vehicle, kwargs, path_length, smooth = _plan(
+            bridge, vehicle, psd, speed=speed, lane_y=lane_y, nodes=nodes, points=None, dt=dt,
+            n_modes=n_modes, approach=approach)
+        chunk_size = min(n_samples, 500) if chunk_size is None else int(chunk_size)
+        tasks = _chunk_tasks(bridge, vehicle, psd, first=0, n_samples=n_samples,
+                             chunk_size=chunk_size, seed=seed, path_length=path_length, dx=dx,
+                             n_terms=None, crossing_kwargs=kwargs)
+        if pool is None:
+            outputs = [_run_chunk(task) for task in tasks]
+        else:
+            outputs = [f.result() for f in [pool.submit(_run_chunk, t) for t in tasks]]
     _warn_tensile(np.concatenate([out[3] for out in outputs]), stacklevel=3)
     delta = np.concatenate([out[1] for out in outputs]) - smooth.displacement
     return ScalableResponses(t=smooth.t, smooth=smooth.displacement[0], static=smooth.static,

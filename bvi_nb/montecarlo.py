@@ -47,7 +47,7 @@ from .simulate import TensileContactWarning, crossing, default_dt, path_length
 from .vehicles import MULTI_DOF, Placement
 
 __all__ = ["MonteCarloResult", "run", "load", "describe", "fingerprint", "StaleCheckpointError",
-           "exit_with_parent"]
+           "exit_with_parent", "executor_scope"]
 
 
 class StaleCheckpointError(ValueError):
@@ -789,3 +789,28 @@ def exit_with_parent(poll_seconds: float = 1.0) -> None:
                 os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="bvi_nb-parent-watchdog").start()
+
+
+# --- chapter 08 ---
+
+
+@contextlib.contextmanager
+def executor_scope(executor: Executor | str | None):
+    """The executor to submit work to, for the duration of a ``with`` block.
+
+    ``"processes"`` opens a process pool (one worker per core, workers exit with this
+    process) and shuts it down at the end of the block; ``"none"`` and ``None`` yield
+    ``None`` (run in this process); an object with a ``submit`` method (a
+    :class:`concurrent.futures.Executor`, a dask ``Client.get_executor()``) is yielded
+    unchanged and left open. Functions that submit several runs (e.g.
+    :func:`bvi_nb.paper.calibrate_pavements`) use it so that one named pool serves them all.
+    The results do not depend on the choice: the samples and their arithmetic are the same.
+    """
+    if isinstance(executor, str):
+        with _named_executor(executor) as pool:
+            yield pool
+    elif executor is None or callable(getattr(executor, "submit", None)):
+        yield executor
+    else:
+        raise ValueError(f"executor must be a concurrent.futures.Executor, 'processes', "
+                         f"'none' or None, got {executor!r}")

@@ -61,6 +61,7 @@ from .bridges import (
     slab_girder,
 )
 from .calibration import fit_roughness_level, reference_responses
+from .montecarlo import executor_scope
 from .roughness import (
     HONDA_CONDITIONS,
     ISO8608_CLASSES,
@@ -333,7 +334,8 @@ def calibrate_pavements(
     Parameters
     ----------
     n_samples, seed, n_modes, dt, executor
-        As for :func:`bvi_nb.montecarlo.run` (seed default :data:`SEED`).
+        As for :func:`bvi_nb.montecarlo.run` (seed default :data:`SEED`); ``executor`` may
+        be ``"processes"`` (one pool for both vehicles' runs), the numbers do not depend on it.
     bridge : Bridge, optional
         Default :func:`bridge`.
     """
@@ -341,11 +343,13 @@ def calibrate_pavements(
     seed = SEED if seed is None else seed
     reference = HondaPSD(a=honda("ordinary").a, b=CALIBRATION_B, f_min=CALIBRATION_F_MIN,
                          f_max=CALIBRATION_F_MAX)
-    responses = {
-        name: reference_responses(bridge, vehicle, reference, n_samples=n_samples, seed=seed,
-                                  speed=SPEED, lane_y=LANE_Y, nodes=OUTPUT_NODES, dt=dt,
-                                  n_modes=n_modes, executor=executor)
-        for name, vehicle in VEHICLES.items()}
+    with executor_scope(executor) as pool:  # one named pool serves both vehicles
+        responses = {
+            name: reference_responses(bridge, vehicle, reference, n_samples=n_samples,
+                                      seed=seed, speed=SPEED, lane_y=LANE_Y,
+                                      nodes=OUTPUT_NODES, dt=dt, n_modes=n_modes,
+                                      executor=pool)
+            for name, vehicle in VEHICLES.items()}
     fitted, residuals = {}, {}
     for name in PAVEMENTS:
         a, res = fit_roughness_level([responses[v] for v in VEHICLES],
@@ -465,6 +469,11 @@ def calibrate(
         Cost: ``2 * (len(f2_grid) + ~10 refinement steps)`` Monte Carlo runs.
     """
     seed = SEED if seed is None else seed
+    if isinstance(executor, str):  # one named pool for every point of the profile
+        with executor_scope(executor) as pool:
+            return calibrate(n_samples=n_samples, seed=seed, n_modes=n_modes, dt=dt,
+                             executor=pool, f2_grid=f2_grid, refine=refine,
+                             n_bootstrap=n_bootstrap)
     base = deck()
     f_mode2 = float(base.frequencies(2)[1])
 

@@ -12,6 +12,7 @@ import numpy as np
 from scipy.signal import savgol_filter
 
 from . import fitting, paper
+from .montecarlo import executor_scope
 
 __all__ = ["check_claims", "format_claims", "oscillation_index", "convergence", "verdict",
            "THRESHOLDS", "CLAIM_GROUPS"]
@@ -117,8 +118,9 @@ def check_claims(results: dict, first_frequency_hz: float | None = None, *,
         Bootstrap resamples for the standard errors and for the KS critical values.
     seed : int
         Seed of the bootstrap indices.
-    executor : concurrent.futures.Executor, optional
-        Runs the 12 KS critical-value bootstraps (each ``ks_bootstrap`` EM fits) in parallel.
+    executor : concurrent.futures.Executor or "processes", optional
+        Runs the 12 KS critical-value bootstraps (each ``ks_bootstrap`` EM fits) in parallel
+        (``"processes"``: a process pool for this call); the numbers do not depend on it.
     groups : tuple of str
         Which claims to decide (default all, :data:`CLAIM_GROUPS`): "sd", "oscillation",
         "spread", "fit" (the expensive one), "means", "smooth".
@@ -146,16 +148,17 @@ def check_claims(results: dict, first_frequency_hz: float | None = None, *,
     unknown = set(groups) - set(CLAIM_GROUPS)
     if unknown:
         raise ValueError(f"unknown claim groups {sorted(unknown)}; choose from {CLAIM_GROUPS}")
-    steps = {"sd": lambda: _claims_sd(results, independent, row),
-             "oscillation": lambda: _claims_oscillation(results, row),
-             "spread": lambda: _claims_spread(dafs, index, row),
-             "fit": lambda: _claims_fit(results, ks_bootstrap, seed, row, executor),
-             "means": lambda: _claims_means(results, dafs, index, row),
-             "smooth": lambda: _claims_smooth_and_code(results, dafs, index,
-                                                        first_frequency_hz, row)}
-    for group in CLAIM_GROUPS:
-        if group in groups:
-            steps[group]()
+    with executor_scope(executor) as pool:  # "processes": a pool for the KS bootstraps
+        steps = {"sd": lambda: _claims_sd(results, independent, row),
+                 "oscillation": lambda: _claims_oscillation(results, row),
+                 "spread": lambda: _claims_spread(dafs, index, row),
+                 "fit": lambda: _claims_fit(results, ks_bootstrap, seed, row, pool),
+                 "means": lambda: _claims_means(results, dafs, index, row),
+                 "smooth": lambda: _claims_smooth_and_code(results, dafs, index,
+                                                            first_frequency_hz, row)}
+        for group in CLAIM_GROUPS:
+            if group in groups:
+                steps[group]()
     return rows
 
 

@@ -1,0 +1,170 @@
+"""Chapter 08's package helpers: the tables, the deviation summaries, the mesh-edge check,
+and ``executor="processes"`` on every call of the chapter that takes an executor."""
+
+from concurrent.futures import ThreadPoolExecutor
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from bvi_nb import montecarlo, paper, reproduction, study
+
+# --- the table object ---
+
+
+def test_table_text_aligns_columns_and_html_escapes_cells():
+    table = study.Table(("name", "value"), (("a", "1.5"), ("bb", "<10")), caption="T")
+    assert str(table).splitlines() == ["T", "name  value", "a       1.5", "bb      <10"]
+    assert repr(table) == str(table)
+    html = table._repr_html_()
+    assert html.startswith("<table><caption>T</caption><thead><tr><th>name</th>")
+    assert "<td>&lt;10</td>" in html and "<10" not in html
+    with pytest.raises(ValueError, match=r"rows\[1\] has 1 cells for 2 columns"):
+        study.Table(("name", "value"), (("a", "1"), ("b",)))
+
+
+# --- the damping profile ---
+
+
+def _point(reading, f2, objective, excess, se, admitted):
+    return {"reading": reading, "f2_hz": f2, "a_normal": 1.5e-6, "a_damaged": 4.25e-6,
+            "objective": objective, "objective_excess": excess, "excess_se": se,
+            "admitted": admitted, "worst_rel_diff": 0.0625, "contrast_normal": 2.0,
+            "contrast_damaged": 2.5}
+
+
+PROFILE = [_point("literal", 3.7, 0.5, 0.45, 0.02, False),
+           _point("family", 100.0, 0.06, 0.01, 0.01, True),
+           _point("family", 250.0, 0.05, 0.0, 0.0, True),
+           _point("family", float("inf"), 0.052, 0.002, 0.002, True)]
+
+
+def test_damping_profile_table_has_one_row_per_point_with_its_verdict():
+    table = study.damping_profile_table(PROFILE)
+    assert len(table.rows) == len(PROFILE)
+    assert [r[7] for r in table.rows] == ["no", "yes", "yes", "yes"]
+    assert table.rows[0][:3] == ("literal", "3.7", "1.500e-06")
+    assert table.rows[3][1] == "inf" and table.rows[3][8] == "6.2 %"
+    assert table.rows[3][9] == "2.00/2.50"
+
+
+def test_profile_summary_reads_the_best_and_lowest_admitted_f2():
+    summary = study.profile_summary(PROFILE)
+    assert summary["best_f2_hz"] == 250.0
+    assert summary["lowest_admitted_f2_hz"] == 100.0
+    assert summary["mass_proportional_admitted"] and not summary["literal_admitted"]
+    assert summary["literal_excess_in_se"] == pytest.approx(22.5)
+    none_admitted = [dict(p, admitted=p["reading"] == "literal") for p in PROFILE]
+    assert study.profile_summary(none_admitted)["lowest_admitted_f2_hz"] is None
+
+
+def test_stored_profile_excludes_the_literal_reading():
+    summary = study.profile_summary(paper.stored_calibration()["profile"])
+    assert not summary["literal_admitted"] and summary["literal_excess_in_se"] > 2
+    assert summary["best_f2_hz"] == pytest.approx(paper.CALIBRATED_F2_HZ, abs=0.05)
+
+
+# --- Table 1 deviations, without a second Table 1 ---
+
+
+def test_table1_deviations_find_the_entry_farthest_from_the_paper():
+    means = {case: np.array(values) for case, values in paper.TABLE1.items()}
+    means[("damaged", "I")] = means[("damaged", "I")] * np.array([1.0, 1.1, 0.95])
+    devs = study.table1_deviations(means)
+    assert [(d["pavement"], d["vehicle"]) for d in devs] == list(paper.TABLE1)
+    damaged = devs[2]
+    assert damaged["node"] == 38 and damaged["rel_diff"] == pytest.approx(0.1)
+    assert damaged["paper"] == 2.42 and damaged["ours"] == pytest.approx(2.662)
+    assert all(d["rel_diff"] == 0 for k, d in enumerate(devs) if k != 2)
+    table = study.deviation_table({"A": means, "B": paper.TABLE1})
+    assert table.columns[1:4] == ("A: node", "A: ours / paper", "A: diff")
+    assert table.rows[2][1:4] == ("38", "2.66 / 2.42", "+10.0 %")
+    assert table.rows[2][6] == "+0.0 %"
+
+
+def test_vehicle_i_contrast_is_node_10_over_node_38():
+    contrast = study.vehicle_i_contrast(paper.TABLE1)
+    assert contrast == {"normal": pytest.approx(4.25 / 1.78),
+                        "damaged": pytest.approx(6.93 / 2.42)}
+
+
+def test_pavement_levels_table_against_the_power_law_at_0_1_cycle_per_m():
+    cal = paper.Calibration(a=dict(paper.CALIBRATED_A), residuals={
+        p: np.zeros((2, 3)) for p in paper.PAVEMENTS}, responses={}, n_samples=1, seed=0)
+    table = study.pavement_levels_table(cal)
+    for row, name in zip(table.rows, paper.PAVEMENTS, strict=True):
+        a = paper.CALIBRATED_A[name]
+        assert row[0] == name and row[1] == row[2] == f"{a:.4g}"
+        assert row[3] == f"{1e6 * a * 0.1 ** -1.94:.0f}"  # G = a n^-b at n = 0.1 cycle/m
+        assert row[6] == paper.pavement(name, "honda").iso_class()
+    assert [row[4] for row in table.rows] == ["B", "C"]  # 106e-6 and 305e-6 m^3
+
+
+# --- the mesh-edge check and the claims table ---
+
+
+def test_edge_difference_separates_a_bump_at_an_edge_from_the_rest():
+    t = np.linspace(0.0, 2.0, 201)  # x = 10 t: 0..20 m
+    coarse = SimpleNamespace(t=t, std=np.ones((t.size, 3)))
+    bump = np.where(np.abs(10 * t - 5.0) < 0.3, 0.08, 0.0)  # at the edge x = 5 m
+    fine = SimpleNamespace(t=t, std=1.0 + np.column_stack([bump, 0.5 * bump, 0.01 + 0 * t]))
+    near, elsewhere = study.edge_difference(coarse, fine, [5.0, 10.0], speed=10.0)
+    assert near == pytest.approx(0.08) and elsewhere == pytest.approx(0.01)
+    near, elsewhere = study.edge_difference(coarse, fine, [15.0], speed=10.0)
+    assert near == pytest.approx(0.01) and elsewhere == pytest.approx(0.08)
+    with pytest.raises(ValueError, match="within must be a distance > 0 m"):
+        study.edge_difference(coarse, fine, [5.0], within=0.0)
+
+
+def test_claims_table_shows_margin_se_and_verdict():
+    rows = [{"claim": "c", "reading": "r", "numbers": "n", "statistic": 1.2, "threshold": 1.0,
+             "se": 0.05, "verdict": reproduction.verdict(1.2, 1.0, 0.05)},
+            {"claim": "d", "reading": "r", "numbers": "n", "statistic": 0.98,
+             "threshold": 1.0, "se": 0.05, "verdict": reproduction.verdict(0.98, 1.0, 0.05)}]
+    table = study.claims_table(rows)
+    assert table.rows[0][4:] == ("+0.200", "0.050", "holds")
+    assert table.rows[1][0] == "2" and table.rows[1][4:] == ("-0.020", "0.050", "undecidable")
+
+
+# --- executor="processes" gives the same numbers as no pool ---
+
+
+def test_executor_scope_yields_none_a_pool_or_the_given_executor():
+    with montecarlo.executor_scope(None) as a, montecarlo.executor_scope("none") as b:
+        assert a is None and b is None
+    with ThreadPoolExecutor(1) as given, montecarlo.executor_scope(given) as c:
+        assert c is given
+    with montecarlo.executor_scope("processes") as pool:
+        assert pool.submit(pow, 2, 10).result() == 1024
+    with pytest.raises(ValueError, match="executor 'threads' unknown"), \
+            montecarlo.executor_scope("threads"):
+        pass
+    with pytest.raises(ValueError, match="executor must be a concurrent.futures.Executor"), \
+            montecarlo.executor_scope(4):
+        pass
+
+
+@pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
+def test_calibrate_pavements_with_processes_is_bitwise_the_serial_fit():
+    options = dict(n_samples=4, n_modes=8, bridge=paper.bridge())
+    serial = paper.calibrate_pavements(**options)
+    pooled = paper.calibrate_pavements(executor="processes", **options)
+    assert pooled.a == serial.a
+    for v in paper.VEHICLES:
+        assert np.array_equal(pooled.responses[v].delta, serial.responses[v].delta)
+    with pytest.raises(ValueError, match="executor must be a concurrent.futures.Executor"):
+        paper.calibrate_pavements(executor=object(), **options)
+
+
+def test_check_claims_with_processes_is_bitwise_the_serial_decision():
+    rng = np.random.default_rng(5)
+    results = {case: SimpleNamespace(daf=stats.lognorm(0.1, scale=m).rvs(
+        size=(120, 3), random_state=rng)) for case, m in zip(study.CASES, (4, 1.1, 6, 1.2),
+                                                              strict=True)}
+    options = dict(groups=("fit",), ks_bootstrap=10, n_bootstrap=5)
+    serial = reproduction.check_claims(results, **options)
+    pooled = reproduction.check_claims(results, executor="processes", **options)
+    assert pooled == serial and len(serial) == 2
+    with pytest.raises(ValueError, match="executor 'pool' unknown"):
+        reproduction.check_claims(results, executor="pool", **options)
