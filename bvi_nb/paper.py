@@ -31,8 +31,9 @@ Damping: a calibrated unknown
 "Rayleigh damping with the first two modal damping ratios 0.02" does not say at which two
 frequencies the ratios are pinned. Read literally (modes 1 and 2 of this model: bending at
 3.45 Hz and torsion at 3.71 Hz, nearly the same frequency) the Rayleigh curve rises to
-4-7 % over 13-25 Hz, where the stiff Vehicle I (15.9 Hz) excites the deck. We therefore
-treat the second frequency as an unknown of the same standing as the roughness levels:
+3.2-7.0 % over the modes of 10-25 Hz (3.9 % from 13 Hz up), where the stiff Vehicle I
+(15.9 Hz) excites the deck (``bridge(damping="literal").damping_ratios()``; notebook 08).
+We therefore treat the second frequency as an unknown of the same standing as the roughness levels:
 the family is Rayleigh damping with ``xi = 0.02`` at 3.45 Hz and at ``f2`` in
 ``[f_mode2, inf)`` (``f2 = inf``: mass-proportional damping), and ``f2`` is fitted
 jointly with the two pavements' ``a`` to the paper's Table 1 (:func:`calibrate`). Two named
