@@ -310,7 +310,7 @@ def plot_crossing_samples(result, samples: dict | None = None, axes=None, static
 
 
 def plot_speed_sweep(sweep, ax=None, smooth: bool = True, peaks: bool = True,
-                     title: str | None = None):
+                     title: str | None = None, error_bars: float = 2.0):
     """Mean DAF per output against speed [m/s], with the speed parameter alpha on top.
 
     Parameters
@@ -325,6 +325,10 @@ def plot_speed_sweep(sweep, ax=None, smooth: bool = True, peaks: bool = True,
         Mark the interior local maxima (resonance peaks) of each curve with triangles
         (open on the mean, filled on the smooth curve).
     title : str, optional
+    error_bars : float
+        Bars of ``± error_bars`` standard errors ``std_daf / sqrt(n_samples)`` on the means
+        when the sweep carries ``std_daf`` and has at least 2 samples (2: about a 95 %
+        interval); 0 draws none.
 
     Returns
     -------
@@ -339,6 +343,8 @@ def plot_speed_sweep(sweep, ax=None, smooth: bool = True, peaks: bool = True,
     for o, name in enumerate(sweep.output_labels):
         color = f"C{o}"
         label = f"{name}, mean (n={sweep.n_samples})" if rough else f"{name}, smooth"
+        if _sweep_error_bars(ax, sweep, o, color, error_bars):
+            label = f"{name}, mean ± {error_bars:g} SE (n={sweep.n_samples})"
         ax.plot(v, mean[:, o], "o-", ms=3, color=color, label=label)
         curves = [(mean[:, o], dict(ms=8, mfc="none", mew=1.4))]
         if smooth and rough:
@@ -817,6 +823,10 @@ def plot_exact_sd_sweep(sweep, ax=None, title: str | None = None):
         n_outputs) = ``peak SD / max|static|`` [-], ``output_labels``.
     ax : matplotlib Axes, optional
     title : str, optional
+    error_bars : float
+        Bars of ``± error_bars`` standard errors ``std_daf / sqrt(n_samples)`` on the means
+        when the sweep carries ``std_daf`` and has at least 2 samples (2: about a 95 %
+        interval); 0 draws none.
 
     Returns
     -------
@@ -1090,3 +1100,28 @@ def plot_tyre_forces(results: dict, wheel: int = 0, sample: int = 0, ax=None) ->
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
     return ax
+
+
+# --- chapter 06 (explorer and speed sweep) ---
+
+
+def _sweep_error_bars(ax, sweep, output: int, color: str, k: float) -> bool:
+    """Draw ``± k`` standard errors of the mean DAF of one output of a speed sweep.
+
+    The half-length of each bar is ``k std_daf / sqrt(n_samples)`` [-]; the container in
+    ``ax.containers`` is labelled ``"_<k> SE, <output label>"`` (the ``_`` keeps it out of
+    the legend). Nothing is drawn (and False returned) when ``k`` is 0, the sweep has no
+    ``std_daf`` or fewer than 2 samples.
+    """
+    if not np.isfinite(k) or k < 0:
+        raise ValueError(f"error_bars must be a finite number >= 0, got {k!r}")
+    std = getattr(sweep, "std_daf", None)
+    n = int(getattr(sweep, "n_samples", 0))
+    if k == 0 or std is None or n < 2:
+        return False
+    half = k * np.asarray(std, dtype=float)[:, output] / np.sqrt(n)
+    ax.errorbar(np.asarray(sweep.speeds, dtype=float),
+                np.asarray(sweep.mean_daf, dtype=float)[:, output], yerr=half,
+                fmt="none", ecolor=color, elinewidth=1.0, capsize=2.5,
+                label=f"_{k:g} SE, {sweep.output_labels[output]}")  # "_": no legend
+    return True

@@ -21,6 +21,7 @@ The DAF is that of :meth:`bvi_nb.simulate.Crossing.daf`: the maximum over the cr
 
 from __future__ import annotations
 
+import html
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -31,7 +32,8 @@ from .roughness import Profiles, sample
 from .simulate import crossing, default_dt
 from .vehicles import Placement
 
-__all__ = ["SpeedSweep", "speed_sweep", "speed_parameter", "ExactSDSweep", "exact_sd_sweep"]
+__all__ = ["SpeedSweep", "SweepTable", "speed_sweep", "speed_parameter", "ExactSDSweep",
+           "exact_sd_sweep", "fryba_daf"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,6 +79,100 @@ class SpeedSweep:
         daf = (self.smooth_daf if smooth else self.mean_daf)[:, output]
         i = int(np.argmax(daf))
         return float(self.speeds[i]), float(self.alpha[i]), float(daf[i])
+
+    def standard_error(self) -> np.ndarray:
+        """Standard error of each mean DAF, ``std_daf / sqrt(n_samples)`` [-].
+
+        ``(n_speeds, n_outputs)``; zeros for fewer than 2 samples (no spread to estimate).
+        """
+        if self.n_samples < 2:
+            return np.zeros_like(self.mean_daf)
+        return self.std_daf / np.sqrt(self.n_samples)
+
+    def table(self, error_bars: float = 2.0, digits: int = 3) -> SweepTable:
+        """The sweep as a table: per speed, ``mean ± error_bars SE`` and the smooth DAF.
+
+        Shown as HTML in Jupyter and as text by ``print``/``repr``; ``digits`` decimals.
+        """
+        return SweepTable(self, error_bars=error_bars, digits=digits)
+
+
+class SweepTable:
+    """A :class:`SpeedSweep` as a table (HTML in Jupyter, text for ``print``).
+
+    One row per speed: ``v`` [m/s], ``alpha`` [-] and, per output, the mean DAF ``±
+    error_bars`` standard errors and the smooth-surface DAF (only the smooth DAF when the
+    sweep has no samples); a caption with ``f_1`` [Hz], ``L`` [m] and ``2 f_1 L`` [m/s],
+    and a last line per output with its largest mean DAF.
+
+    Parameters
+    ----------
+    sweep : SpeedSweep
+    error_bars : float
+        Half-width of the interval in standard errors (>= 0; 2 is about 95 %).
+    digits : int
+        Decimals of the DAFs (>= 0).
+    """
+
+    def __init__(self, sweep: SpeedSweep, error_bars: float = 2.0, digits: int = 3):
+        if not np.isfinite(error_bars) or error_bars < 0:
+            raise ValueError(f"error_bars must be a finite number >= 0, got {error_bars!r}")
+        if isinstance(digits, bool) or int(digits) != digits or digits < 0:
+            raise ValueError(f"digits must be an integer >= 0, got {digits!r}")
+        self.sweep, self.error_bars, self.digits = sweep, float(error_bars), int(digits)
+
+    def caption(self) -> str:
+        """What the table shows, with the bridge's ``f_1``, ``L`` and ``2 f_1 L``."""
+        sw = self.sweep
+        head = (f"f1 = {sw.first_frequency:.2f} Hz, L = {sw.length:.2f} m, "
+                f"2 f1 L = {sw.critical_speed():.0f} m/s; ")
+        if sw.n_samples == 0:
+            return head + "DAF on the smooth surface"
+        return head + (f"mean DAF ± {self.error_bars:g} SE over n = {sw.n_samples} samples "
+                       "/ smooth DAF")
+
+    def header(self) -> list[str]:
+        """Column titles."""
+        return ["v [m/s]", "alpha [-]", *self.sweep.output_labels]
+
+    def rows(self) -> list[list[str]]:
+        """The formatted cells, one list per speed."""
+        sw, d = self.sweep, self.digits
+        half = self.error_bars * sw.standard_error()
+        out = []
+        for i, v in enumerate(sw.speeds):
+            if sw.n_samples == 0:
+                cells = [f"{s:.{d}f}" for s in sw.smooth_daf[i]]
+            else:
+                cells = [f"{m:.{d}f} ± {e:.{d}f} / {s:.{d}f}" for m, e, s
+                         in zip(sw.mean_daf[i], half[i], sw.smooth_daf[i], strict=True)]
+            out.append([f"{v:g}", f"{sw.alpha[i]:.3f}", *cells])
+        return out
+
+    def peaks(self) -> list[str]:
+        """Per output: its largest mean (smooth when no samples) DAF, speed and alpha."""
+        sw = self.sweep
+        lines = []
+        for o, label in enumerate(sw.output_labels):
+            v, a, daf = sw.peak(o)
+            lines.append(f"largest {'mean ' if sw.n_samples else ''}DAF at {label}: "
+                         f"{daf:.{self.digits}f} at v = {v:g} m/s (alpha = {a:.3f})")
+        return lines
+
+    def __repr__(self) -> str:
+        rows = [self.header(), *self.rows()]
+        widths = [max(len(r[j]) for r in rows) for j in range(len(rows[0]))]
+        text = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+        return "\n".join([self.caption(), *text, *self.peaks()])
+
+    def _repr_html_(self) -> str:
+        esc = html.escape
+        head = "".join(f"<th>{esc(c)}</th>" for c in self.header())
+        body = "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>"
+                       for r in self.rows())
+        foot = "<br>".join(esc(line) for line in self.peaks())
+        return (f"<table><caption>{esc(self.caption())}</caption><thead><tr>{head}</tr></thead>"
+                f"<tbody>{body}</tbody></table><p>{foot}</p>")
 
 
 def _path_length(bridge, vehicle) -> float:
@@ -277,3 +373,43 @@ def exact_sd_sweep(bridge, vehicle, psd, speeds: Sequence[float], *,
                         std_peak=np.array(peak), std_peak_ratio=np.array(ratio),
                         smooth_daf=np.array(smooth), n_marches=np.array(marches),
                         output_labels=labels)
+
+
+def fryba_daf(alpha, *, n_times: int = 2001, n_terms: int = 200) -> np.ndarray:
+    """Midspan DAF of a force crossing an undamped simply supported beam (Frýba) [-].
+
+    ``max |w(L/2, t)| / (P L^3 / 48 EI)`` over the crossing ``0 <= t <= L/v`` (no free
+    vibration after the force leaves, the DAF of :func:`speed_sweep`), from
+    :func:`bvi_nb.analytic.fryba_deflection`. It depends on the speed parameter ``alpha = v
+    / (2 f_1 L)`` alone, so a unit beam is used.
+
+    Parameters
+    ----------
+    alpha : float or array_like
+        Speed parameter(s) [-], each > 0.
+    n_times : int
+        Times sampled over the crossing (>= 2).
+    n_terms : int
+        Modes summed in the series.
+
+    Returns
+    -------
+    ndarray
+        The DAF per ``alpha``, same shape as ``alpha``.
+    """
+    from .analytic import fryba_deflection
+
+    alpha = np.asarray(alpha, dtype=float)
+    if alpha.size == 0 or not np.all(np.isfinite(alpha)) or np.any(alpha <= 0):
+        raise ValueError(f"alpha must be finite and > 0, got {alpha}")
+    if int(n_times) != n_times or n_times < 2:
+        raise ValueError(f"n_times must be an integer >= 2, got {n_times!r}")
+    f1 = np.pi / 2.0  # unit beam (L = EI = mu = 1): f1 = (pi / 2) sqrt(EI / mu) / L^2
+    out = np.empty(alpha.shape)
+    for i, a in np.ndenumerate(alpha):
+        v = 2.0 * f1 * a
+        t = np.linspace(0.0, 1.0 / v, int(n_times))
+        w = fryba_deflection(0.5, t, force=1.0, length=1.0, flexural_rigidity=1.0,
+                             mass_per_length=1.0, speed=v, n_terms=n_terms)
+        out[i] = np.max(np.abs(w)) * 48.0
+    return out

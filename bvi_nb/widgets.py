@@ -15,7 +15,8 @@ with the same time step, so its DAF equals the Monte Carlo run's ``daf[0]``.
 The heavier Monte Carlo (``n`` samples, :func:`bvi_nb.montecarlo.run` with a tqdm bar) runs
 only from the "Run Monte Carlo" button; it shows the DAF histograms with double log-normal
 fits (:func:`bvi_nb.fitting.fit_double_lognormal`, for ``n >= 10``). The "Speed sweep" tab
-runs :func:`bvi_nb.sweep.speed_sweep` and plots :func:`bvi_nb.plots.plot_speed_sweep`.
+runs :func:`bvi_nb.sweep.speed_sweep` and plots :func:`bvi_nb.plots.plot_speed_sweep` (mean
+DAF with bars of ±2 standard errors, and the smooth-surface DAF).
 
 Everything is reachable without a browser: :attr:`Explorer.controls` (the widgets),
 :meth:`Explorer.state`, :meth:`Explorer.update`, :meth:`Explorer.run_monte_carlo`,
@@ -25,9 +26,13 @@ is kept.
 
 Vehicles
 --------
-"Vehicle I" / "Vehicle II" are :data:`bvi_nb.paper.VEHICLE_I` / ``VEHICLE_II``; "custom
-oscillator" uses the mass [kg], damping [kg/s] and stiffness [N/m] fields; "moving mass"
-uses the mass; "moving force" a force of weight ``mass * g`` [N]; "HS20 truck" and
+"Vehicle I" / "Vehicle II" are :data:`bvi_nb.paper.VEHICLE_I` / ``VEHICLE_II``
+(:data:`PRESET_VEHICLES`): their mass [kg], damping [kg/s] and stiffness [N/m] fields show
+the preset's values, read-only, and choosing another vehicle brings back the values typed
+before. "custom oscillator" uses the three fields; "moving mass" uses the mass; "moving
+force" a force of weight ``mass * g`` [N]. A note under the fields gives an oscillator's
+natural frequency ``sqrt(k/m) / 2 pi`` [Hz] and damping ratio ``c / (2 sqrt(k m))`` [-], or
+the weight [kN] of the others. "HS20 truck" and
 "two-axle truck" are :func:`bvi_nb.vehicles.hs20_truck` and
 :func:`bvi_nb.vehicles.two_axle_truck`. The "tyre contact" control chooses the paper's
 linear contact or wheels that lift off (``contact="unilateral"``).
@@ -47,7 +52,7 @@ from matplotlib.figure import Figure
 from . import fitting, march, montecarlo, paper, plots, roughness, simulate, sweep
 from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, hs20_truck, two_axle_truck
 
-__all__ = ["Explorer", "PAVEMENT_OPTIONS", "VEHICLE_OPTIONS", "pavement_psd"]
+__all__ = ["Explorer", "PAVEMENT_OPTIONS", "PRESET_VEHICLES", "VEHICLE_OPTIONS", "pavement_psd"]
 
 #: Pavement choices: (label, key); keys are "smooth", "paper:<name>", "honda:<condition>",
 #: "iso:<class>".
@@ -61,6 +66,10 @@ PAVEMENT_OPTIONS: tuple[tuple[str, str], ...] = (
 VEHICLE_OPTIONS = ("Vehicle I", "Vehicle II", "custom oscillator", "moving force",
                    "moving mass", "HS20 truck", "two-axle truck")
 
+#: The preset vehicles whose mass/damping/stiffness fields show (read-only) their own values.
+PRESET_VEHICLES = {"Vehicle I": paper.VEHICLE_I, "Vehicle II": paper.VEHICLE_II}
+_FIELDS = ("mass", "damping", "stiffness")
+_MASS_VEHICLES = ("custom oscillator", "moving force", "moving mass")  # use the mass field
 _ERROR_STYLE = "color:#b00020;font-weight:bold"
 
 
@@ -113,8 +122,11 @@ class Explorer:
     Attributes
     ----------
     controls : dict of str to ipywidgets.Widget
-        ``pavement, vehicle, mass, damping, stiffness, speed, lane_y, n_samples, seed,
-        run_monte_carlo, sweep_speeds, sweep_count, sweep_samples, run_sweep``.
+        ``pavement, vehicle, mass, damping, stiffness, contact, speed, lane_y, seed,
+        n_samples, run_monte_carlo, sweep_speeds, sweep_count, sweep_samples, run_sweep,
+        run_exact_sweep``.
+    vehicle_note : ipywidgets.HTML
+        The line under the vehicle fields (frequency and damping ratio, or weight).
     widget : ipywidgets.Widget
         The top-level container to display.
     last_crossing : Crossing or None
@@ -159,40 +171,57 @@ class Explorer:
         self.figures: dict[str, Figure] = {}
         self._deck_lane = None
         self._hold = False
+        # the user's own mass [kg], damping [kg/s], stiffness [N/m], kept while a preset shows
+        self._custom = {name: float(getattr(paper.VEHICLE_II, name)) for name in _FIELDS}
         self._build()
         if auto_update:
             self.update()
 
     # ------------------------------------------------------------------ layout
     def _build(self) -> None:
+        wide, lay = {"description_width": "110px"}, W.Layout(width="330px")
+        self.controls = {**self._input_controls(wide, lay), **self._run_controls(wide, lay)}
+        self._make_outputs()
+        self._connect()
+        self._sync_custom_fields()
+        self.widget = self._layout()
+
+    def _input_controls(self, wide: dict, lay: W.Layout) -> dict:
+        """The controls of one crossing (each change recomputes it)."""
         width = float(self.bridge.width)
-        wide = {"description_width": "110px"}
-        lay = W.Layout(width="330px")
+        field = dict(style=wide, layout=lay)
         c = {
             "pavement": W.Dropdown(options=list(PAVEMENT_OPTIONS), value="smooth",
-                                   description="pavement", style=wide, layout=lay),
+                                   description="pavement", **field),
             "vehicle": W.Dropdown(options=list(VEHICLE_OPTIONS), value="Vehicle I",
-                                  description="vehicle", style=wide, layout=lay),
-            "mass": W.FloatText(value=paper.VEHICLE_II.mass, description="mass [kg]",
-                                style=wide, layout=lay),
-            "damping": W.FloatText(value=paper.VEHICLE_II.damping,
-                                   description="damping [kg/s]", style=wide, layout=lay),
-            "stiffness": W.FloatText(value=paper.VEHICLE_II.stiffness,
-                                     description="stiffness [N/m]", style=wide, layout=lay),
+                                  description="vehicle", **field),
+            "mass": W.FloatText(value=self._custom["mass"], description="mass [kg]", **field),
+            "damping": W.FloatText(value=self._custom["damping"],
+                                   description="damping [kg/s]", **field),
+            "stiffness": W.FloatText(value=self._custom["stiffness"],
+                                     description="stiffness [N/m]", **field),
             "contact": W.Dropdown(options=[("linear (paper)", "linear"),
                                            ("lift-off", "unilateral")], value="linear",
-                                  description="tyre contact", style=wide, layout=lay),
+                                  description="tyre contact", **field),
             "speed": W.FloatSlider(value=paper.SPEED, min=1.0, max=40.0, step=0.5,
-                                   description="speed [m/s]", continuous_update=True,
-                                   style=wide, layout=lay),
+                                   description="speed [m/s]", continuous_update=True, **field),
             "lane_y": W.FloatSlider(value=min(paper.LANE_Y, width) if width else 0.0,
                                     min=0.0, max=width, step=0.05, readout_format=".3f",
                                     description="lane y [m]", continuous_update=False,
-                                    disabled=width == 0.0, style=wide, layout=lay),
+                                    disabled=width == 0.0, **field),
+            "seed": W.BoundedIntText(value=paper.SEED, min=0, max=2**31 - 1,
+                                     description="seed", **field),
+        }
+        c["pavement"].add_class("bvi-pavement")
+        c["vehicle"].add_class("bvi-vehicle")
+        return c
+
+    @staticmethod
+    def _run_controls(wide: dict, lay: W.Layout) -> dict:
+        """The controls of the Monte Carlo and speed-sweep tabs (run by their buttons)."""
+        return {
             "n_samples": W.BoundedIntText(value=100, min=1, max=100000,
                                           description="samples n", style=wide, layout=lay),
-            "seed": W.BoundedIntText(value=paper.SEED, min=0, max=2**31 - 1,
-                                     description="seed", style=wide, layout=lay),
             "run_monte_carlo": W.Button(description="Run Monte Carlo", button_style="primary",
                                         icon="play"),
             "sweep_speeds": W.FloatRangeSlider(value=(2.5, 40.0), min=1.0, max=60.0, step=0.5,
@@ -210,10 +239,11 @@ class Explorer:
                                         tooltip="peak SD from the PSD (no sampling; linear "
                                                 "contact)"),
         }
-        self.controls = c
-        c["pavement"].add_class("bvi-pavement")
-        c["vehicle"].add_class("bvi-vehicle")
+
+    def _make_outputs(self) -> None:
+        """The message lines and figure outputs of the three tabs."""
         self.message = W.HTML(value="").add_class("bvi-message")
+        self.vehicle_note = W.HTML(value="").add_class("bvi-vehicle-note")
         self.daf_text = W.HTML(value="").add_class("bvi-daf")
         self.timing_text = W.HTML(value="")
         self.deck_out = W.Output().add_class("bvi-deck")
@@ -225,21 +255,28 @@ class Explorer:
         self.sweep_progress_out = W.Output()
         self.sweep_out = W.Output()
         self.sweep_text = W.HTML(value="Press <b>Run speed sweep</b> for mean DAF against "
-                                       "speed (samples/speed = 0: smooth surface only).")
+                                       "speed, with bars of &plusmn;2 standard errors "
+                                       "(samples/speed = 0: smooth surface only).")
 
-        for name in ("pavement", "vehicle", "mass", "damping", "stiffness", "contact", "speed",
+    def _connect(self) -> None:
+        """Observers: a crossing control recomputes; the buttons run their tab."""
+        c = self.controls
+        for name in ("pavement", "mass", "damping", "stiffness", "contact", "speed",
                      "lane_y", "seed"):
             c[name].observe(self._on_change, names="value")
+        c["vehicle"].observe(self._on_vehicle, names="value")
         c["run_monte_carlo"].on_click(lambda _b: self.run_monte_carlo())
         c["run_sweep"].on_click(lambda _b: self.run_speed_sweep())
         c["run_exact_sweep"].on_click(lambda _b: self.run_exact_sd_sweep())
-        self._sync_custom_fields()
 
+    def _layout(self) -> W.Widget:
+        """The control panel on the left, the tabs on the right."""
+        c = self.controls
         panel = W.VBox([
             W.HTML("<b>Crossing of the paper's bridge</b> "
                    f"(modal model, {self.n_modes} modes)"),
             c["pavement"], c["vehicle"], c["mass"], c["damping"], c["stiffness"],
-            c["contact"], c["speed"], c["lane_y"], c["seed"], self.message,
+            self.vehicle_note, c["contact"], c["speed"], c["lane_y"], c["seed"], self.message,
         ], layout=W.Layout(min_width="340px"))
         crossing_tab = W.VBox([self.daf_text, self.timing_text, self.history_out,
                                self.deck_out])
@@ -251,16 +288,58 @@ class Explorer:
                             self.sweep_progress_out, self.sweep_text, self.sweep_out])
         self.tabs = W.Tab(children=[crossing_tab, mc_tab, sweep_tab])
         self.tabs.titles = ("Crossing", "Monte Carlo", "Speed sweep")
-        self.widget = W.HBox([panel, self.tabs]).add_class("bvi-explorer")
+        return W.HBox([panel, self.tabs]).add_class("bvi-explorer")
 
     def _ipython_display_(self):  # pragma: no cover - notebook only
         display(self.widget)
 
+    # ------------------------------------------------------------------ vehicle fields
+    def _fields(self) -> dict:
+        return {name: float(self.controls[name].value) for name in _FIELDS}
+
+    def _write_fields(self, values: dict) -> None:
+        """Set the mass/damping/stiffness fields without recomputing."""
+        held, self._hold = self._hold, True
+        try:
+            for name in _FIELDS:
+                self.controls[name].value = float(values[name])
+        finally:
+            self._hold = held
+
+    def _on_vehicle(self, change) -> None:
+        """A preset shows its own m, c, k; leaving it restores the user's values."""
+        old, new = change["old"], change["new"]
+        if old not in PRESET_VEHICLES and new in PRESET_VEHICLES:
+            self._custom = self._fields()
+        elif old in PRESET_VEHICLES and new not in PRESET_VEHICLES:
+            self._write_fields(self._custom)
+        self._on_change()
+
     def _sync_custom_fields(self) -> None:
+        """Enable the fields the vehicle uses, show a preset's values and the vehicle note."""
         vehicle = self.controls["vehicle"].value
-        self.controls["mass"].disabled = vehicle in ("Vehicle I", "Vehicle II")
+        preset = PRESET_VEHICLES.get(vehicle)
+        if preset is not None:
+            self._write_fields({name: getattr(preset, name) for name in _FIELDS})
+        self.controls["mass"].disabled = vehicle not in _MASS_VEHICLES
         for name in ("damping", "stiffness"):
             self.controls[name].disabled = vehicle != "custom oscillator"
+        self.vehicle_note.value = self._vehicle_note()
+
+    def _vehicle_note(self) -> str:
+        """One line on the chosen vehicle: frequency and damping ratio, or its weight."""
+        try:
+            veh = self.vehicle()
+        except ValueError:  # invalid custom fields: the error line says why
+            return ""
+        if isinstance(veh, Oscillator):
+            text = (f"f<sub>v</sub> = {veh.frequency_hz:.2f} Hz, "
+                    f"&zeta; = {veh.damping_ratio:.3f}")
+        elif isinstance(veh, MovingMass):
+            text = f"rigid mass, weight {veh.weight / 1e3:.1f} kN (no suspension)"
+        else:
+            text = f"weight {veh.weight / 1e3:.1f} kN"
+        return f"<small>{text}</small>"
 
     # ------------------------------------------------------------------ inputs
     def state(self) -> dict:
@@ -350,9 +429,9 @@ class Explorer:
         if unknown:
             raise KeyError(f"unknown controls {unknown}; choose from {sorted(self.controls)}")
         self._hold = True
-        try:
-            for name, value in values.items():
-                self.controls[name].value = value
+        try:  # the vehicle first: choosing it fills the fields, which values= may then set
+            for name in sorted(values, key=lambda n: n != "vehicle"):
+                self.controls[name].value = values[name]
         finally:
             self._hold = False
         self._sync_custom_fields()
@@ -518,11 +597,12 @@ class Explorer:
         self.last_sweep = res
         self._clear_error()
         v, a, d = res.peak(0)
+        se = res.standard_error()[int(np.argmax(res.mean_daf[:, 0])), 0]
         self.sweep_text.value = (
             f"{s['vehicle']}, {_label_of(s['pavement'])}: f1 = {res.first_frequency:.2f} Hz,"
             f" L = {res.length:.2f} m, critical speed 2 f1 L = {res.critical_speed():.0f} m/s;"
-            f" largest mean DAF at {res.output_labels[0]}: {d:.3f} at v = {v:g} m/s "
-            f"(alpha = {a:.3f})")
+            f" largest mean DAF at {res.output_labels[0]}: {d:.3f} &plusmn; {2 * se:.3f} "
+            f"(2 SE) at v = {v:g} m/s (alpha = {a:.3f})")
         fig = Figure(figsize=(9, 4.2), layout="constrained")
         plots.plot_speed_sweep(res, ax=fig.subplots(),
                                title=f"{s['vehicle']}, {_label_of(s['pavement'])}")

@@ -1,0 +1,219 @@
+"""Chapter 06 (explorer and speed sweep): standard errors and error bars of a speed sweep,
+its table, Frýba's DAF curve, and the explorer's preset vehicle fields."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from bvi_nb import bridges, montecarlo, paper, plots, roughness, simulate, sweep  # noqa: E402
+from bvi_nb.vehicles import GRAVITY, MovingForce, Oscillator  # noqa: E402
+
+L, MASS, F1 = 10.0, 1000.0, 2.0  # beam span [m], mass [kg/m], first frequency [Hz]
+EI = MASS * (F1 * 2 * L**2 / np.pi) ** 2  # f1 = pi / (2 L^2) sqrt(EI / m)
+MIDSPAN = 6  # node of a 10-element beam
+CAR = Oscillator(mass=500.0, damping=2.0e3, stiffness=2.0e5)  # 3.2 Hz, zeta = 0.1
+PSD = roughness.HondaPSD(a=2e-6, f_max=1.0)
+SPEEDS, N, SEED = (6.0, 14.0), 5, 3
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")
+
+
+@pytest.fixture(scope="module")
+def beam():
+    return bridges.beam(L, EI, MASS, 10)
+
+
+@pytest.fixture(scope="module")
+def rough_sweep(beam):
+    return sweep.speed_sweep(beam, CAR, PSD, SPEEDS, n_samples=N, seed=SEED)
+
+
+def _independent_se(beam) -> np.ndarray:
+    """SE of the mean DAF per speed from montecarlo.run (the same samples), by hand."""
+    se = []
+    for v in SPEEDS:
+        daf = montecarlo.run(beam, CAR, PSD, n_samples=N, seed=SEED, speed=v,
+                             nodes=[MIDSPAN], n_modes=20, progress=False).daf[:, 0]
+        se.append(np.sqrt(np.sum((daf - daf.mean()) ** 2) / (N - 1)) / np.sqrt(N))
+    return np.array(se)
+
+
+def test_standard_error_is_sd_over_root_n(beam, rough_sweep):
+    np.testing.assert_allclose(rough_sweep.standard_error()[:, 0], _independent_se(beam),
+                               rtol=1e-12)
+    assert np.all(rough_sweep.standard_error() > 0)
+    smooth = sweep.speed_sweep(beam, CAR, None, SPEEDS, n_samples=0, seed=SEED)
+    np.testing.assert_array_equal(smooth.standard_error(), 0.0)
+
+
+def _bars(ax):
+    """(label, x, lower end, upper end) of each error-bar container of ``ax``."""
+    out = []
+    for c in ax.containers:
+        seg = np.array(c.lines[2][0].get_segments())  # (n, 2 ends, xy)
+        out.append((c.get_label(), seg[:, 0, 0], seg[:, 0, 1], seg[:, 1, 1]))
+    return out
+
+
+def test_error_bars_are_two_standard_errors(beam, rough_sweep):
+    ax = plots.plot_speed_sweep(rough_sweep)
+    ((label, x, low, high),) = _bars(ax)
+    assert label == "_2 SE, node 6"
+    se = _independent_se(beam)
+    mean = rough_sweep.mean_daf[:, 0]
+    np.testing.assert_allclose(x, SPEEDS)
+    np.testing.assert_allclose((high - low) / 2, 2 * se, rtol=1e-9)
+    np.testing.assert_allclose((high + low) / 2, mean, rtol=1e-12)
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend == [f"node 6, mean ± 2 SE (n={N})", "node 6, smooth"]
+
+
+def test_error_bar_width_option_and_no_bars_without_spread(beam, rough_sweep):
+    ax = plots.plot_speed_sweep(rough_sweep, error_bars=1.0)
+    ((_, _, low, high),) = _bars(ax)
+    np.testing.assert_allclose((high - low) / 2, _independent_se(beam), rtol=1e-9)
+    assert _bars(plots.plot_speed_sweep(rough_sweep, error_bars=0)) == []
+    smooth = sweep.speed_sweep(beam, CAR, None, SPEEDS, n_samples=0, seed=SEED)
+    assert _bars(plots.plot_speed_sweep(smooth)) == []
+    with pytest.raises(ValueError, match="error_bars"):
+        plots.plot_speed_sweep(rough_sweep, error_bars=-1.0)
+
+
+def test_table_shows_mean_two_se_and_smooth(beam, rough_sweep):
+    table = rough_sweep.table()
+    se = _independent_se(beam)
+    text = repr(table).splitlines()
+    assert text[0] == (f"f1 = {beam.frequencies(1)[0]:.2f} Hz, L = 10.00 m, 2 f1 L = "
+                       f"{2 * beam.frequencies(1)[0] * L:.0f} m/s; mean DAF ± 2 SE over "
+                       f"n = {N} samples / smooth DAF")
+    assert text[1].split() == ["v", "[m/s]", "alpha", "[-]", "node", "6"]
+    for i, v in enumerate(SPEEDS):
+        m, s = rough_sweep.mean_daf[i, 0], rough_sweep.smooth_daf[i, 0]
+        alpha = v / (2 * beam.frequencies(1)[0] * L)
+        assert text[2 + i].split() == [f"{v:g}", f"{alpha:.3f}", f"{m:.3f}", "±",
+                                       f"{2 * se[i]:.3f}", "/", f"{s:.3f}"]
+    i = int(np.argmax(rough_sweep.mean_daf[:, 0]))
+    assert text[-1] == (f"largest mean DAF at node 6: {rough_sweep.mean_daf[i, 0]:.3f} at "
+                        f"v = {SPEEDS[i]:g} m/s (alpha = {rough_sweep.alpha[i]:.3f})")
+    html = table._repr_html_()
+    assert html.count("<tr>") == 1 + len(SPEEDS)
+    assert f"<td>{rough_sweep.mean_daf[0, 0]:.3f} ± {2 * se[0]:.3f} /" in html
+    with pytest.raises(ValueError, match="error_bars"):
+        rough_sweep.table(error_bars=float("nan"))
+    with pytest.raises(ValueError, match="digits"):
+        rough_sweep.table(digits=-1)
+
+
+def test_table_of_a_smooth_sweep_has_the_smooth_daf_only(beam):
+    smooth = sweep.speed_sweep(beam, CAR, None, SPEEDS, n_samples=0, seed=SEED)
+    text = repr(smooth.table(digits=4)).splitlines()
+    assert text[0].endswith("DAF on the smooth surface")
+    assert text[2].split() == [f"{SPEEDS[0]:g}", f"{smooth.alpha[0]:.3f}",
+                               f"{smooth.smooth_daf[0, 0]:.4f}"]
+    assert text[-1].startswith("largest DAF at node 6")
+
+
+def test_fryba_daf_against_a_direct_crossing_and_the_static_limit():
+    beam = bridges.beam(L, EI, MASS, 40)
+    force = MovingForce(1.0e4)
+    v_crit = 2 * beam.frequencies(1)[0] * L
+    for alpha in (0.3, 0.62):
+        fe = simulate.crossing(beam, force, speed=alpha * v_crit, nodes=[21], n_modes=20,
+                               dt=L / (alpha * v_crit) / 4000).daf()[0, 0]
+        assert sweep.fryba_daf(alpha) == pytest.approx(fe, rel=5e-3)
+    # quasi-static: the dynamic part is O(alpha)
+    assert sweep.fryba_daf(0.002) == pytest.approx(1.0, abs=0.01)
+    np.testing.assert_array_equal(sweep.fryba_daf([0.3, 0.62]),
+                                  [sweep.fryba_daf(0.3), sweep.fryba_daf(0.62)])
+    with pytest.raises(ValueError, match="alpha"):
+        sweep.fryba_daf([0.5, -0.1])
+    with pytest.raises(ValueError, match="n_times"):
+        sweep.fryba_daf(0.5, n_times=1)
+
+
+# --- the explorer's vehicle fields ---
+
+
+@pytest.fixture(scope="module")
+def bridge():
+    return paper.bridge()
+
+
+@pytest.fixture
+def idle(bridge):
+    from bvi_nb.widgets import Explorer
+
+    return Explorer(bridge, progress=False, auto_update=False)
+
+
+def _fields(explorer):
+    return tuple(explorer.controls[k].value for k in ("mass", "damping", "stiffness"))
+
+
+def test_preset_vehicles_show_their_values_and_custom_comes_back(idle):
+    c = idle.controls
+    vi, vii = paper.VEHICLE_I, paper.VEHICLE_II
+    assert c["vehicle"].value == "Vehicle I"  # the initial vehicle shows its values too
+    assert _fields(idle) == (vi.mass, vi.damping, vi.stiffness)
+    assert all(c[k].disabled for k in ("mass", "damping", "stiffness"))
+    c["vehicle"].value = "custom oscillator"
+    mine = (1.2e4, 5.0e4, 2.0e6)
+    assert idle.set(mass=mine[0], damping=mine[1], stiffness=mine[2])
+    c["vehicle"].value = "Vehicle II"
+    assert _fields(idle) == (vii.mass, vii.damping, vii.stiffness)
+    s = idle.state()
+    assert (s["mass"], s["damping"], s["stiffness"]) == (vii.mass, vii.damping, vii.stiffness)
+    assert idle.set(vehicle="Vehicle I")
+    assert _fields(idle) == (vi.mass, vi.damping, vi.stiffness)
+    # back to the custom oscillator: the user's values, editable, and used by the crossing
+    c["vehicle"].value = "custom oscillator"
+    assert _fields(idle) == mine
+    assert not any(c[k].disabled for k in ("mass", "damping", "stiffness"))
+    own = Oscillator(mass=mine[0], damping=mine[1], stiffness=mine[2])
+    assert idle.vehicle() == own
+    direct = simulate.crossing(idle.bridge, own, speed=paper.SPEED,
+                               lane_y=idle.state()["lane_y"], nodes=paper.OUTPUT_NODES,
+                               n_modes=40)
+    np.testing.assert_allclose(idle.last_daf, direct.daf()[0], rtol=1e-10)
+
+
+def test_a_preset_overrides_typed_values_and_the_note_names_the_vehicle(idle):
+    vii = paper.VEHICLE_II
+    assert idle.set(mass=5.0, vehicle="Vehicle II")  # the preset wins, whatever the order
+    assert _fields(idle) == (vii.mass, vii.damping, vii.stiffness)
+    f_v = np.sqrt(vii.stiffness / vii.mass) / (2 * np.pi)
+    zeta = vii.damping / (2 * np.sqrt(vii.stiffness * vii.mass))
+    assert f"{f_v:.2f} Hz" in idle.vehicle_note.value
+    assert f"{zeta:.3f}" in idle.vehicle_note.value
+    assert idle.set(vehicle="moving force", mass=2.0e4)
+    assert not idle.controls["mass"].disabled and idle.controls["stiffness"].disabled
+    assert f"weight {2.0e4 * GRAVITY / 1e3:.1f} kN" in idle.vehicle_note.value
+    assert idle.vehicle().weight == pytest.approx(2.0e4 * GRAVITY)
+
+
+def test_speed_sweep_tab_draws_two_standard_error_bars(idle):
+    c = idle.controls
+    idle.set(vehicle="Vehicle II", pavement="paper:normal")
+    c["sweep_speeds"].value = (8.0, 12.0)
+    c["sweep_count"].value = 2
+    c["sweep_samples"].value = 4
+    c["run_sweep"].click()
+    direct = [montecarlo.run(idle.bridge, paper.VEHICLE_II, paper.pavement("normal"),
+                             n_samples=4, seed=paper.SEED, speed=v, lane_y=c["lane_y"].value,
+                             nodes=paper.OUTPUT_NODES, n_modes=40, progress=False).daf
+              for v in (8.0, 12.0)]
+    ax = idle.figures["sweep"].axes[0]
+    bars = _bars(ax)
+    assert [b[0] for b in bars] == ["_2 SE, node 10", "_2 SE, node 38", "_2 SE, node 59"]
+    for o, (_, _, low, high) in enumerate(bars):
+        se = [d[:, o].std(ddof=1) / 2.0 for d in direct]  # sqrt(4) = 2
+        np.testing.assert_allclose((high - low) / 2, 2 * np.array(se), rtol=1e-9)
+    assert "(2 SE)" in idle.sweep_text.value
