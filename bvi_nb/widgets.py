@@ -40,13 +40,14 @@ linear contact or wheels that lift off (``contact="unilateral"``).
 
 from __future__ import annotations
 
+import base64
 import html
 import io
 import time
 
 import ipywidgets as W
 import numpy as np
-from IPython.display import Image, display
+from IPython.display import display
 from matplotlib.figure import Figure
 
 from . import fitting, march, montecarlo, paper, plots, roughness, simulate, sweep
@@ -511,12 +512,20 @@ class Explorer:
             self._deck_lane = s["lane_y"]
 
     def _show(self, out: W.Output, fig: Figure) -> None:
-        """Render ``fig`` to PNG and show it in ``out`` (works with any matplotlib backend)."""
+        """Render ``fig`` to PNG and make it the content of ``out`` (any matplotlib backend).
+
+        The PNG is set as the widget's ``outputs`` state, not displayed inside ``with out``:
+        a display message would land in the calling cell's own outputs wherever no widget
+        front end routes it (nbval, plain kernels), so a cell that calls :meth:`set` would
+        show every redraw.
+        """
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=self.dpi, pil_kwargs={"compress_level": 1})
-        with out:
-            out.clear_output(wait=True)
-            display(Image(data=buf.getvalue(), format="png"))
+        png = base64.b64encode(buf.getvalue()).decode("ascii")
+        width, height = (fig.get_size_inches() * self.dpi).round().astype(int)
+        out.outputs = ({"output_type": "display_data", "metadata": {},
+                        "data": {"image/png": png,
+                                 "text/plain": f"<Figure {width}x{height} px>"}},)
 
     # ------------------------------------------------------------------ Monte Carlo
     def monte_carlo_kwargs(self, state: dict | None = None) -> dict:

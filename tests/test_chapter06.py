@@ -217,3 +217,19 @@ def test_speed_sweep_tab_draws_two_standard_error_bars(idle):
         se = [d[:, o].std(ddof=1) / 2.0 for d in direct]  # sqrt(4) = 2
         np.testing.assert_allclose((high - low) / 2, 2 * np.array(se), rtol=1e-9)
     assert "(2 SE)" in idle.sweep_text.value
+
+
+def test_figures_are_widget_state_not_display_messages(idle, capsys):
+    """A redraw replaces the Output widget's content; nothing reaches the calling cell (a
+    display outside a widget front end prints the object's repr, as nbval would record)."""
+    import base64
+
+    assert idle.set(pavement="paper:normal", vehicle="Vehicle II")
+    assert idle.set(speed=12.0)
+    assert "IPython.core.display" not in capsys.readouterr().out
+    for out, name in ((idle.history_out, "histories"), (idle.deck_out, "deck")):
+        (only,) = out.outputs  # replaced, not appended
+        png = base64.b64decode(only["data"]["image/png"])
+        assert png[:8] == b"\x89PNG\r\n\x1a\n"
+        w, h = idle.figures[name].get_size_inches() * idle.dpi
+        assert only["data"]["text/plain"] == f"<Figure {round(w)}x{round(h)} px>"
