@@ -172,6 +172,9 @@ def test_explorer_in_jupyterlab(tmp_path):
                 page.evaluate("() => window.jupyterapp.commands.execute("
                               "'notebook:run-all-cells')")
                 page.wait_for_function(ALL_CELLS_DONE, timeout=RUN_ALL_TIMEOUT)
+                # run-all leaves the view at the end; JupyterLab does not render off-screen
+                # cells of a long notebook (their innerText is empty): scroll to the explorer
+                page.locator(".bvi-explorer").first.scroll_into_view_if_needed()
 
                 daf = page.locator(".bvi-daf").first
                 daf.wait_for(state="visible")
