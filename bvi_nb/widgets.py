@@ -93,6 +93,20 @@ def pavement_psd(key: str):
     raise ValueError(f"unknown pavement {key!r}")
 
 
+def _fit_mixtures(daf: np.ndarray) -> dict:
+    """Double log-normal fit of each output's DAFs ``(n_samples, n_outputs)``, by output
+    index; none below :data:`bvi_nb.fitting.MIN_SAMPLES_MIXTURE` samples, and none for an
+    output whose fit fails (e.g. identical samples of a moving force)."""
+    fits = {}
+    if daf.shape[0] >= fitting.MIN_SAMPLES_MIXTURE:
+        for o in range(daf.shape[1]):
+            try:
+                fits[o] = fitting.fit_double_lognormal(daf[:, o])
+            except ValueError:
+                pass
+    return fits
+
+
 def _label_of(key: str) -> str:
     return dict((v, k) for k, v in PAVEMENT_OPTIONS)[key]
 
@@ -556,15 +570,8 @@ class Explorer:
             return False
         self.last_monte_carlo = res
         self._clear_error()
+        self.last_fits = fits = _fit_mixtures(res.daf)
         label = _label_of(s["pavement"])
-        fits = {}
-        if res.n_samples >= fitting.MIN_SAMPLES_MIXTURE:
-            for o in range(res.daf.shape[1]):
-                try:
-                    fits[o] = fitting.fit_double_lognormal(res.daf[:, o])
-                except ValueError:  # e.g. identical samples (a moving force)
-                    pass
-        self.last_fits = fits
         means = " / ".join(f"{d:.3f}" for d in res.daf_mean())
         note = "" if fits else (f" (no fit: needs >= {fitting.MIN_SAMPLES_MIXTURE} "
                                 "distinct samples)")
@@ -572,6 +579,10 @@ class Explorer:
                               f"n = {res.n_samples}, seed {s['seed']}: mean DAF "
                               f"{means}; smooth "
                               + " / ".join(f"{d:.3f}" for d in res.smooth_daf) + note)
+        self._draw_histograms(label, res, fits)
+        return True
+
+    def _draw_histograms(self, label: str, res, fits: dict) -> None:
         fig = Figure(figsize=(12, 3.4))  # fixed margins: constrained layout costs 0.3 s here
         fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.85, wspace=0.2)
         axes = fig.subplots(1, res.daf.shape[1], squeeze=False)
@@ -579,7 +590,6 @@ class Explorer:
                                   axes=axes, bins=min(40, max(5, res.n_samples // 5)))
         self.figures["histogram"] = fig
         self._show(self.mc_out, fig)
-        return True
 
     # ------------------------------------------------------------------ speed sweep
     def sweep_speeds(self) -> np.ndarray:
