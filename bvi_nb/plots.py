@@ -1090,3 +1090,59 @@ def plot_tyre_forces(results: dict, wheel: int = 0, sample: int = 0, ax=None) ->
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
     return ax
+
+
+# --- chapter 04/07 ---
+
+
+def plot_running_mean(values, *, labels=None, reference=None, axes=None, start: int = 10,
+                      ylabel: str = "mean DAF [-]"):
+    """Running mean of samples in order with its ±2 standard-error band, on a log sample axis.
+
+    Parameters
+    ----------
+    values : array_like (n,) or (n, m)
+        Samples in the order drawn (e.g. ``MonteCarloResult.daf`` [-]); one panel per column.
+    labels : sequence of str, optional
+        Panel titles (e.g. ``result.output_labels``).
+    reference : float or sequence of float, optional
+        A value per panel drawn as a dotted line (e.g. the paper's mean DAF).
+    axes : Axes or array of Axes, optional
+        One per column.
+    start : int
+        First sample count drawn (the SE of a handful of samples is meaningless).
+    ylabel : str
+        Label of the value axis (the unit of ``values``).
+
+    Returns
+    -------
+    ndarray of Axes (m,)
+        Each with the running mean (label "running mean"), the band ("±2 SE",
+        :func:`bvi_nb.montecarlo.running_mean`) and the reference ("reference").
+    """
+    from .montecarlo import running_mean
+
+    x = np.asarray(values, dtype=float)
+    x2 = x.reshape(x.shape[0], -1)
+    if not 1 <= start <= x2.shape[0]:
+        raise ValueError(f"start must be between 1 and the number of samples {x2.shape[0]}, "
+                         f"got {start}")
+    mean, se = running_mean(x2)
+    n = np.arange(1, x2.shape[0] + 1)
+    axes = _axes_grid(axes, 1, x2.shape[1], height=3.0).ravel()
+    refs = [None] * x2.shape[1] if reference is None else np.broadcast_to(
+        np.asarray(reference, dtype=float), (x2.shape[1],))
+    k = slice(start - 1, None)
+    for o, ax in enumerate(axes):
+        band = 2 * np.nan_to_num(se[k, o])
+        ax.fill_between(n[k], mean[k, o] - band, mean[k, o] + band, alpha=0.3, label="±2 SE")
+        ax.plot(n[k], mean[k, o], lw=1, label="running mean")
+        if refs[o] is not None:
+            ax.axhline(refs[o], color="k", ls=":", label="reference")
+        ax.set_xscale("log")
+        ax.set(xlabel="samples n", ylabel=ylabel)
+        if labels is not None:
+            ax.set_title(labels[o])
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize="small")
+    return axes
