@@ -25,8 +25,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-CHAPTERS = {"01_roughness", "02_bridge_model", "03_single_run", "05_daf_fitting", "09_vehicles",
-            "10_exact_statistics"}
+CHAPTERS = {"01_roughness", "02_bridge_model", "03_single_run", "04_monte_carlo",
+            "05_daf_fitting", "09_vehicles", "10_exact_statistics"}
 FRAME = ("Aims", "Theory", "Practice", "Discussion", "Exercises", "References")
 MIN_EXERCISES = 3
 MEDIAN_LINES, MAX_LINES = 5, 15
