@@ -26,7 +26,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 CHAPTERS = {"01_roughness", "02_bridge_model", "03_single_run", "04_monte_carlo",
-            "05_daf_fitting", "09_vehicles", "10_exact_statistics"}
+            "05_daf_fitting", "07_scale_out", "09_vehicles", "10_exact_statistics"}
 FRAME = ("Aims", "Theory", "Practice", "Discussion", "Exercises", "References")
 MIN_EXERCISES = 3
 MEDIAN_LINES, MAX_LINES = 5, 15
