@@ -6,8 +6,8 @@ Discussion, Exercises, References), at least three exercises each with an execut
 cell tagged ``solution``, code cells of median <= 5 and at most 15 non-blank lines, ruff-clean
 code and no per-cell execution timestamps.
 
-``CHAPTERS`` lists the notebooks already rewritten as chapters (issue 16); the others are
-checked too but expected to fail (``xfail``, not strict) until they join the list.
+Every notebook in ``notebooks/`` is a chapter (issue 16), so a new notebook is held to the
+same frame from its first commit.
 """
 
 from __future__ import annotations
@@ -25,8 +25,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-CHAPTERS = {"01_roughness", "02_bridge_model", "03_single_run", "05_daf_fitting", "06_explorer",
-            "08_reproduction", "09_vehicles", "10_exact_statistics"}
 FRAME = ("Aims", "Theory", "Practice", "Discussion", "Exercises", "References")
 MIN_EXERCISES = 3
 MEDIAN_LINES, MAX_LINES = 5, 15
@@ -38,11 +36,8 @@ _spec.loader.exec_module(strip_script)
 
 
 def _chapters():
-    """Every notebook; those not yet in CHAPTERS are expected to fail."""
-    pending = pytest.mark.xfail(reason="not yet rewritten as a chapter (issue 16)",
-                                strict=False)
-    return [pytest.param(p, id=p.stem, marks=() if p.stem in CHAPTERS else (pending,))
-            for p in NOTEBOOKS]
+    """Every notebook, each a course chapter."""
+    return [pytest.param(p, id=p.stem) for p in NOTEBOOKS]
 
 
 def _headings(source: str) -> list[tuple[int, str]]:
