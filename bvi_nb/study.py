@@ -51,7 +51,7 @@ def run_case(
     n_modes: int | None = None,
     dt: float | None = None,
     chunk_size: int | None = None,
-    executor: Executor | None = None,
+    executor: Executor | str | None = None,
     progress: bool = True,
     bridge=None,
     psd=None,
@@ -105,11 +105,16 @@ def run_study(
     cases: tuple[tuple[str, str], ...] = CASES,
     **options,
 ) -> dict[tuple[str, str], montecarlo.MonteCarloResult]:
-    """Run every case; ``options`` go to :func:`run_case`. Keys are (pavement, vehicle)."""
+    """Run every case; ``options`` go to :func:`run_case`. Keys are (pavement, vehicle).
+
+    ``executor="processes"`` opens one process pool that serves every case.
+    """
     bridge = options.pop("bridge", None) or paper.bridge(
         damping=_damping_of(options.get("preset")))
-    return {case: run_case(*case, n_samples=n_samples, seed=seed, bridge=bridge, **options)
-            for case in cases}
+    with montecarlo.executor_scope(options.pop("executor", None)) as pool:
+        return {case: run_case(*case, n_samples=n_samples, seed=seed, bridge=bridge,
+                               executor=pool, **options)
+                for case in cases}
 
 
 def _damping_of(preset: str | None) -> str:
@@ -238,7 +243,7 @@ def sensitivity(
     n_samples: int = paper.N_SAMPLES,
     seed: int = paper.SEED,
     preset: str = "calibrated",
-    executor: Executor | None = None,
+    executor: Executor | str | None = None,
 ) -> list[dict]:
     """Table 1 and Vehicle I's contrast for each variant of the paper preset.
 
@@ -254,7 +259,14 @@ def sensitivity(
         nodes 10/38/59}), ``contrast`` ({pavement: Vehicle I node 10 / node 38}),
         ``worst_rel_diff`` (largest ``|ours / paper - 1|``) and ``max_change`` (largest
         relative change of a mean from the first row).
+
+    ``executor`` is ``None``, ``"processes"`` (one pool for every variant) or an executor;
+    the numbers do not depend on it.
     """
+    if isinstance(executor, str):  # one named pool for every variant's runs
+        with montecarlo.executor_scope(executor) as pool:
+            return sensitivity(variants, n_samples=n_samples, seed=seed, preset=preset,
+                               executor=pool)
     reference_bridge = paper.bridge(damping=preset)
     rows = []
     for name, var in variants.items():
@@ -370,13 +382,18 @@ def compare_meshes(
     n_samples: int = 100,
     seed: int = paper.SEED,
     preset: str = "calibrated",
-    executor: Executor | None = None,
+    executor: Executor | str | None = None,
 ) -> dict[int, montecarlo.MonteCarloResult]:
     """The same Monte Carlo case on refined meshes of the paper's deck (``10 r x 6 r``).
 
     Outputs at the positions of the paper's nodes 10, 38 and 59; full FE model, the preset's
-    damping and pavement; keyed by the refinement factor ``r``.
+    damping and pavement; keyed by the refinement factor ``r``. ``executor="processes"``
+    opens one pool for every mesh.
     """
+    if isinstance(executor, str):
+        with montecarlo.executor_scope(executor) as pool:
+            return compare_meshes(refinements, vehicle=vehicle, pavement=pavement,
+                                  n_samples=n_samples, seed=seed, preset=preset, executor=pool)
     reference = paper.bridge(damping=preset)
     out = {}
     for r in refinements:

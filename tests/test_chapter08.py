@@ -168,3 +168,19 @@ def test_check_claims_with_processes_is_bitwise_the_serial_decision():
     assert pooled == serial and len(serial) == 2
     with pytest.raises(ValueError, match="executor 'pool' unknown"):
         reproduction.check_claims(results, executor="pool", **options)
+
+
+@pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
+def test_study_runs_with_one_named_pool_are_bitwise_the_serial_runs():
+    options = dict(n_samples=4, seed=3, n_modes=8, progress=False)
+    serial = study.run_study(cases=study.CASES[:2], **options)
+    pooled = study.run_study(cases=study.CASES[:2], executor="processes", **options)
+    for case in serial:
+        assert np.array_equal(pooled[case].daf, serial[case].daf)
+        assert np.array_equal(pooled[case].std, serial[case].std)
+    variants = {"preset": study.Variant(n_modes=8)}
+    rows = {e: study.sensitivity(variants, n_samples=4, executor=e) for e in (None, "processes")}
+    assert all(np.array_equal(rows[None][0]["means"][c], rows["processes"][0]["means"][c])
+               for c in rows[None][0]["means"])
+    with pytest.raises(ValueError, match="executor 'pool' unknown"):
+        study.run_study(cases=study.CASES[:1], executor="pool", **options)
