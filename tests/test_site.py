@@ -16,6 +16,7 @@ import functools
 import http.server
 import importlib.util
 import os
+import re
 import subprocess
 import sys
 import threading
@@ -100,6 +101,38 @@ def test_fold_solutions_tags_only_solution_code_cells():
     assert markdown.metadata["tags"] == ["solution"] and "mystnb" not in markdown.metadata
     assert custom.metadata["tags"] == ["solution", "hide-cell"]  # not doubled
     assert custom.metadata["mystnb"]["code_prompt_show"] == "Hint"  # a cell's own prompt wins
+
+
+def test_link_chapters_turns_notebook_links_into_doc_roles_in_markdown_only():
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("see [chapter 09](09_vehicles.ipynb) and "
+                                      "[Lift-off](09_vehicles.ipynb#lift-off), "
+                                      "[the paper](https://example.org/a.ipynb)"),
+        nbformat.v4.new_code_cell("print('[x](09_vehicles.ipynb)')"),
+    ])
+    bvi_course.link_chapters(nb)
+    assert nb.cells[0].source == ("see {doc}`chapter 09 <09_vehicles>` and "
+                                  "{doc}`Lift-off <09_vehicles>`, "
+                                  "[the paper](https://example.org/a.ipynb)")
+    assert nb.cells[1].source == "print('[x](09_vehicles.ipynb)')"
+
+
+CHAPTER_LINK = re.compile(r"\]\((\d\d_\w+)\.ipynb")
+
+
+def test_links_between_chapters_lead_to_their_pages(site):
+    linked = 0
+    for nb_path in NOTEBOOKS:
+        nb = nbformat.read(nb_path, as_version=4)
+        targets = {m for c in nb.cells if c.cell_type == "markdown"
+                   for m in CHAPTER_LINK.findall(c.source)}
+        hrefs = {a["href"].split("#")[0] for a in
+                 _soup(site / "notebooks" / f"{nb_path.stem}.html").select("article a[href]")}
+        for stem in targets:
+            assert (NOTEBOOKS[0].parent / f"{stem}.ipynb").exists(), (nb_path.name, stem)
+            assert f"{stem}.html" in hrefs, (nb_path.name, stem)
+        linked += len(targets)
+    assert linked >= len(NOTEBOOKS)  # the chapters do refer to each other
 
 
 # --- the built pages ---
