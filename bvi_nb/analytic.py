@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import validation
 from .vehicles import Oscillator
 
 __all__ = ["body_transmissibility", "dynamic_load_rms", "fryba_deflection", "static_loads",
@@ -69,6 +70,7 @@ def fryba_deflection(x: float, t: np.ndarray, *, force: float, length: float,
             raise ValueError(f"{name} must be > 0, got {value!r}")
     if not 0 <= x <= length:
         raise ValueError(f"x must lie on the span [0, {length}] m, got {x!r}")
+    n_terms = validation.count("n_terms", n_terms)
     t = np.asarray(t, dtype=float)
     if t.size and (t.min() < 0 or t.max() > length / speed * (1 + 1e-9)):
         raise ValueError(f"t must lie within [0, L/v] = [0, {length / speed:.6g}] s "

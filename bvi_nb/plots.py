@@ -823,10 +823,6 @@ def plot_exact_sd_sweep(sweep, ax=None, title: str | None = None):
         n_outputs) = ``peak SD / max|static|`` [-], ``output_labels``.
     ax : matplotlib Axes, optional
     title : str, optional
-    error_bars : float
-        Bars of ``± error_bars`` standard errors ``std_daf / sqrt(n_samples)`` on the means
-        when the sweep carries ``std_daf`` and has at least 2 samples (2: about a 95 %
-        interval); 0 draws none.
 
     Returns
     -------

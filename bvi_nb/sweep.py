@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import paper
+from . import paper, validation
 from .roughness import Profiles, sample
 from .simulate import crossing, default_dt
 from .vehicles import Placement
@@ -83,10 +83,14 @@ class SpeedSweep:
     def standard_error(self) -> np.ndarray:
         """Standard error of each mean DAF, ``std_daf / sqrt(n_samples)`` [-].
 
-        ``(n_speeds, n_outputs)``; zeros for fewer than 2 samples (no spread to estimate).
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_speeds, n_outputs)``; NaN for fewer than 2 samples, where there is no spread
+            to estimate an error from (a zero would read as an exact mean).
         """
         if self.n_samples < 2:
-            return np.zeros_like(self.mean_daf)
+            return np.full(np.shape(self.mean_daf), np.nan)
         return self.std_daf / np.sqrt(self.n_samples)
 
     def table(self, error_bars: float = 2.0, digits: int = 3) -> SweepTable:
@@ -128,6 +132,8 @@ class SweepTable:
                 f"2 f1 L = {sw.critical_speed():.0f} m/s; ")
         if sw.n_samples == 0:
             return head + "DAF on the smooth surface"
+        if sw.n_samples == 1:
+            return head + "DAF of one rough sample (no standard error) / smooth DAF"
         return head + (f"mean DAF ± {self.error_bars:g} SE over n = {sw.n_samples} samples "
                        "/ smooth DAF")
 
@@ -143,6 +149,9 @@ class SweepTable:
         for i, v in enumerate(sw.speeds):
             if sw.n_samples == 0:
                 cells = [f"{s:.{d}f}" for s in sw.smooth_daf[i]]
+            elif sw.n_samples == 1:  # one sample: a value, no standard error
+                cells = [f"{m:.{d}f} / {s:.{d}f}" for m, s
+                         in zip(sw.mean_daf[i], sw.smooth_daf[i], strict=True)]
             else:
                 cells = [f"{m:.{d}f} ± {e:.{d}f} / {s:.{d}f}" for m, e, s
                          in zip(sw.mean_daf[i], half[i], sw.smooth_daf[i], strict=True)]
@@ -150,13 +159,18 @@ class SweepTable:
         return out
 
     def peaks(self) -> list[str]:
-        """Per output: its largest mean (smooth when no samples) DAF, speed and alpha."""
-        sw = self.sweep
+        """Per output: its largest mean (smooth when no samples) DAF, with ``± error_bars``
+        standard errors from 2 samples on, its speed and alpha."""
+        sw, d = self.sweep, self.digits
+        half = self.error_bars * sw.standard_error()
         lines = []
         for o, label in enumerate(sw.output_labels):
             v, a, daf = sw.peak(o)
+            i = int(np.argmax(sw.mean_daf[:, o]))
+            error = (f" ± {half[i, o]:.{d}f} ({self.error_bars:g} SE)" if sw.n_samples >= 2
+                     else "")
             lines.append(f"largest {'mean ' if sw.n_samples else ''}DAF at {label}: "
-                         f"{daf:.{self.digits}f} at v = {v:g} m/s (alpha = {a:.3f})")
+                         f"{daf:.{d}f}{error} at v = {v:g} m/s (alpha = {a:.3f})")
         return lines
 
     def __repr__(self) -> str:
@@ -402,8 +416,8 @@ def fryba_daf(alpha, *, n_times: int = 2001, n_terms: int = 200) -> np.ndarray:
     alpha = np.asarray(alpha, dtype=float)
     if alpha.size == 0 or not np.all(np.isfinite(alpha)) or np.any(alpha <= 0):
         raise ValueError(f"alpha must be finite and > 0, got {alpha}")
-    if int(n_times) != n_times or n_times < 2:
-        raise ValueError(f"n_times must be an integer >= 2, got {n_times!r}")
+    n_times = validation.count("n_times", n_times, minimum=2)
+    n_terms = validation.count("n_terms", n_terms)
     f1 = np.pi / 2.0  # unit beam (L = EI = mu = 1): f1 = (pi / 2) sqrt(EI / mu) / L^2
     out = np.empty(alpha.shape)
     for i, a in np.ndenumerate(alpha):

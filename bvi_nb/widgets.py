@@ -438,11 +438,20 @@ class Explorer:
     def set(self, **values) -> bool:
         """Set several controls (by :attr:`controls` name) and update once.
 
-        Returns what :meth:`update` returns.
+        Returns what :meth:`update` returns. A preset vehicle (:data:`PRESET_VEHICLES`)
+        fixes its mass, damping and stiffness: a different value for one of them is refused
+        with a ``ValueError`` rather than silently replaced by the preset's.
         """
         unknown = sorted(set(values) - set(self.controls))
         if unknown:
             raise KeyError(f"unknown controls {unknown}; choose from {sorted(self.controls)}")
+        name = values.get("vehicle", self.controls["vehicle"].value)
+        preset = PRESET_VEHICLES.get(name)
+        fixed = [f for f in _FIELDS if preset is not None and f in values
+                 and float(values[f]) != float(getattr(preset, f))]
+        if fixed:
+            raise ValueError(f"{', '.join(fixed)} of {name!r} are the preset's; choose "
+                             "vehicle='custom oscillator' to set them")
         self._hold = True
         try:  # the vehicle first: choosing it fills the fields, which values= may then set
             for name in sorted(values, key=lambda n: n != "vehicle"):
@@ -615,13 +624,9 @@ class Explorer:
             return False
         self.last_sweep = res
         self._clear_error()
-        v, a, d = res.peak(0)
-        se = res.standard_error()[int(np.argmax(res.mean_daf[:, 0])), 0]
-        self.sweep_text.value = (
-            f"{s['vehicle']}, {_label_of(s['pavement'])}: f1 = {res.first_frequency:.2f} Hz,"
-            f" L = {res.length:.2f} m, critical speed 2 f1 L = {res.critical_speed():.0f} m/s;"
-            f" largest mean DAF at {res.output_labels[0]}: {d:.3f} &plusmn; {2 * se:.3f} "
-            f"(2 SE) at v = {v:g} m/s (alpha = {a:.3f})")
+        table = res.table()
+        self.sweep_text.value = html.escape(f"{s['vehicle']}, {_label_of(s['pavement'])}: "
+                                            f"{table.caption()}; {table.peaks()[0]}")
         fig = Figure(figsize=(9, 4.2), layout="constrained")
         plots.plot_speed_sweep(res, ax=fig.subplots(),
                                title=f"{s['vehicle']}, {_label_of(s['pavement'])}")

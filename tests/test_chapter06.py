@@ -51,7 +51,11 @@ def test_standard_error_is_sd_over_root_n(beam, rough_sweep):
                                rtol=1e-12)
     assert np.all(rough_sweep.standard_error() > 0)
     smooth = sweep.speed_sweep(beam, CAR, None, SPEEDS, n_samples=0, seed=SEED)
-    np.testing.assert_array_equal(smooth.standard_error(), 0.0)
+    assert np.isnan(smooth.standard_error()).all()  # no samples: no error, not a zero one
+    one = sweep.speed_sweep(beam, CAR, PSD, SPEEDS, n_samples=1, seed=SEED)
+    assert np.isnan(one.standard_error()).all()
+    text = repr(one.table())
+    assert "±" not in text and "no standard error" in text
 
 
 def _bars(ax):
@@ -101,8 +105,9 @@ def test_table_shows_mean_two_se_and_smooth(beam, rough_sweep):
         assert text[2 + i].split() == [f"{v:g}", f"{alpha:.3f}", f"{m:.3f}", "±",
                                        f"{2 * se[i]:.3f}", "/", f"{s:.3f}"]
     i = int(np.argmax(rough_sweep.mean_daf[:, 0]))
-    assert text[-1] == (f"largest mean DAF at node 6: {rough_sweep.mean_daf[i, 0]:.3f} at "
-                        f"v = {SPEEDS[i]:g} m/s (alpha = {rough_sweep.alpha[i]:.3f})")
+    assert text[-1] == (f"largest mean DAF at node 6: {rough_sweep.mean_daf[i, 0]:.3f} ± "
+                        f"{2 * se[i]:.3f} (2 SE) at v = {SPEEDS[i]:g} m/s "
+                        f"(alpha = {rough_sweep.alpha[i]:.3f})")
     html = table._repr_html_()
     assert html.count("<tr>") == 1 + len(SPEEDS)
     assert f"<td>{rough_sweep.mean_daf[0, 0]:.3f} ± {2 * se[0]:.3f} /" in html
@@ -129,14 +134,19 @@ def test_fryba_daf_against_a_direct_crossing_and_the_static_limit():
         fe = simulate.crossing(beam, force, speed=alpha * v_crit, nodes=[21], n_modes=20,
                                dt=L / (alpha * v_crit) / 4000).daf()[0, 0]
         assert sweep.fryba_daf(alpha) == pytest.approx(fe, rel=5e-3)
-    # quasi-static: the dynamic part is O(alpha)
-    assert sweep.fryba_daf(0.002) == pytest.approx(1.0, abs=0.01)
+    # quasi-static: DAF - 1 is O(alpha), here about alpha itself (0.98 alpha observed)
+    small = sweep.fryba_daf([0.001, 0.002, 0.004]) - 1.0
+    np.testing.assert_allclose(small / [0.001, 0.002, 0.004], 1.0, atol=0.1)
     np.testing.assert_array_equal(sweep.fryba_daf([0.3, 0.62]),
                                   [sweep.fryba_daf(0.3), sweep.fryba_daf(0.62)])
     with pytest.raises(ValueError, match="alpha"):
         sweep.fryba_daf([0.5, -0.1])
     with pytest.raises(ValueError, match="n_times"):
         sweep.fryba_daf(0.5, n_times=1)
+    with pytest.raises(ValueError, match="n_terms must be an integer >= 1"):
+        sweep.fryba_daf(0.5, n_terms=0)
+    with pytest.raises(ValueError, match="n_terms must be an integer, got"):
+        sweep.fryba_daf(0.5, n_terms=2.5)
 
 
 # --- the explorer's vehicle fields ---
@@ -185,9 +195,13 @@ def test_preset_vehicles_show_their_values_and_custom_comes_back(idle):
     np.testing.assert_allclose(idle.last_daf, direct.daf()[0], rtol=1e-10)
 
 
-def test_a_preset_overrides_typed_values_and_the_note_names_the_vehicle(idle):
+def test_a_preset_refuses_other_values_and_the_note_names_the_vehicle(idle):
     vii = paper.VEHICLE_II
-    assert idle.set(mass=5.0, vehicle="Vehicle II")  # the preset wins, whatever the order
+    before = idle.state()
+    with pytest.raises(ValueError, match="mass of 'Vehicle II' are the preset's"):
+        idle.set(mass=5.0, vehicle="Vehicle II")  # refused, not silently replaced
+    assert idle.state() == before  # refused before any control changed
+    assert idle.set(vehicle="Vehicle II", mass=vii.mass)  # the preset's own value is fine
     assert _fields(idle) == (vii.mass, vii.damping, vii.stiffness)
     f_v = np.sqrt(vii.stiffness / vii.mass) / (2 * np.pi)
     zeta = vii.damping / (2 * np.sqrt(vii.stiffness * vii.mass))
@@ -216,7 +230,9 @@ def test_speed_sweep_tab_draws_two_standard_error_bars(idle):
     for o, (_, _, low, high) in enumerate(bars):
         se = [d[:, o].std(ddof=1) / 2.0 for d in direct]  # sqrt(4) = 2
         np.testing.assert_allclose((high - low) / 2, 2 * np.array(se), rtol=1e-9)
-    assert "(2 SE)" in idle.sweep_text.value
+    i = int(np.argmax(idle.last_sweep.mean_daf[:, 0]))
+    se_peak = direct[i][:, 0].std(ddof=1) / 2.0
+    assert f"± {2 * se_peak:.3f} (2 SE)" in idle.sweep_text.value
 
 
 def test_figures_are_widget_state_not_display_messages(idle, capsys):

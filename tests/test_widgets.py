@@ -135,7 +135,8 @@ def test_speed_sweep_button(idle):
     np.testing.assert_allclose(res.speeds, [5.0, 15.0, 25.0])
     assert res.mean_daf.shape == (3, 3) and res.n_samples == 0
     assert "sweep" in explorer.figures
-    assert "critical speed" in explorer.sweep_text.value
+    assert "2 f1 L = " in explorer.sweep_text.value and "DAF on the smooth surface" in \
+        explorer.sweep_text.value and "±" not in explorer.sweep_text.value  # no samples, no SE
 
 
 def test_exact_sd_sweep_button(idle):
