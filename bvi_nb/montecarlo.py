@@ -758,8 +758,13 @@ def _named_executor(name: str):
     if name == "none":
         yield None
     elif name == "processes":
-        with ProcessPoolExecutor(initializer=exit_with_parent) as pool:
+        pool = ProcessPoolExecutor(initializer=exit_with_parent)
+        try:
             yield pool
+        except BaseException:  # an error or an interrupt: drop the chunks not yet started
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
     else:
         raise ValueError(f"executor {name!r} unknown; pass 'processes', 'none', None or a "
                          "concurrent.futures.Executor")
@@ -898,15 +903,16 @@ def mean_deviation_rows(results: dict) -> list[dict]:
     list of dict
         One row per case and output with keys ``case``, ``output`` (its label),
         ``max_abs_diff`` (largest ``|mean - smooth|`` over time [m]), ``rms_z`` and
-        ``max_abs_z`` (RMS and largest ``|z|`` over the steps where ``z`` is defined [-]).
+        ``max_abs_z`` (RMS and largest ``|z|`` over the steps where ``z`` is defined [-];
+        NaN when it is defined nowhere, e.g. a moving force, whose samples do not differ).
     """
     rows = []
     for case, res in results.items():
         z = mean_deviation(res)
         diff = np.max(np.abs(res.mean - res.smooth), axis=0)
         for o, label in enumerate(res.output_labels):
-            zo = z[np.isfinite(z[:, o]), o]
+            zo = z[np.isfinite(z[:, o]), o]  # empty when the SD is zero at every step
             rows.append({"case": case, "output": label, "max_abs_diff": float(diff[o]),
-                         "rms_z": float(np.sqrt(np.mean(zo**2))),
-                         "max_abs_z": float(np.max(np.abs(zo)))})
+                         "rms_z": float(np.sqrt(np.mean(zo**2))) if zo.size else np.nan,
+                         "max_abs_z": float(np.max(np.abs(zo))) if zo.size else np.nan})
     return rows

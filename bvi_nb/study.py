@@ -263,37 +263,41 @@ def sensitivity(
     ``executor`` is ``None``, ``"processes"`` (one pool for every variant) or an executor;
     the numbers do not depend on it.
     """
-    if isinstance(executor, str):  # one named pool for every variant's runs
-        with montecarlo.executor_scope(executor) as pool:
-            return sensitivity(variants, n_samples=n_samples, seed=seed, preset=preset,
-                               executor=pool)
-    reference_bridge = paper.bridge(damping=preset)
-    rows = []
-    for name, var in variants.items():
-        model = reference_bridge if var.bridge is None else var.bridge
-        psd = HondaPSD(a=paper.PRESETS[preset]["a"]["normal"], b=paper.CALIBRATION_B,
-                       f_min=var.f_min, f_max=var.f_max)
-        nodes = _output_nodes(model, reference_bridge)
-        responses = {}
-        for vehicle_name, vehicle in paper.VEHICLES.items():
-            dt = default_dt(model, vehicle, speed=paper.SPEED, lane_y=var.lane_y,
-                            f_road=psd.f_max, approach=var.approach) * var.dt_factor
-            responses[vehicle_name] = reference_responses(
-                model, vehicle, psd, n_samples=var.n_samples or n_samples, seed=seed,
-                speed=paper.SPEED, lane_y=var.lane_y, nodes=nodes, dt=dt,
-                n_modes=var.n_modes, executor=executor, approach=var.approach)
-        means = {(p, v): responses[v].daf(paper.PRESETS[preset]["a"][p]).mean(axis=0)
-                 for p in paper.PAVEMENTS for v in paper.VEHICLES}
-        rows.append({
-            "name": name, "f1_hz": float(model.frequencies(1)[0]), "means": means,
-            "contrast": {p: float(means[(p, "I")][0] / means[(p, "I")][1])
-                         for p in paper.PAVEMENTS},
-            "worst_rel_diff": float(max(abs(means[c][o] / paper.TABLE1[c][o] - 1)
-                                        for c in paper.TABLE1 for o in range(3))),
-            "max_change": 0.0 if not rows else float(max(
-                np.max(np.abs(means[c] / rows[0]["means"][c] - 1)) for c in means)),
-        })
+    with montecarlo.executor_scope(executor) as pool:  # one named pool for every variant
+        reference_bridge = paper.bridge(damping=preset)
+        rows = []
+        for name, var in variants.items():
+            rows.append(_sensitivity_row(name, var, reference_bridge, rows[:1], n_samples=n_samples,
+                                         seed=seed, preset=preset, executor=pool))
     return rows
+
+
+def _sensitivity_row(name: str, var: Variant, reference_bridge: Bridge, first: list[dict], *,
+                     n_samples: int, seed: int, preset: str, executor) -> dict:
+    """One row of :func:`sensitivity`; ``first`` holds the first row (empty for the first)."""
+    model = reference_bridge if var.bridge is None else var.bridge
+    psd = HondaPSD(a=paper.PRESETS[preset]["a"]["normal"], b=paper.CALIBRATION_B,
+                   f_min=var.f_min, f_max=var.f_max)
+    nodes = _output_nodes(model, reference_bridge)
+    responses = {}
+    for vehicle_name, vehicle in paper.VEHICLES.items():
+        dt = default_dt(model, vehicle, speed=paper.SPEED, lane_y=var.lane_y,
+                        f_road=psd.f_max, approach=var.approach) * var.dt_factor
+        responses[vehicle_name] = reference_responses(
+            model, vehicle, psd, n_samples=var.n_samples or n_samples, seed=seed,
+            speed=paper.SPEED, lane_y=var.lane_y, nodes=nodes, dt=dt,
+            n_modes=var.n_modes, executor=executor, approach=var.approach)
+    means = {(p, v): responses[v].daf(paper.PRESETS[preset]["a"][p]).mean(axis=0)
+             for p in paper.PAVEMENTS for v in paper.VEHICLES}
+    return {
+        "name": name, "f1_hz": float(model.frequencies(1)[0]), "means": means,
+        "contrast": {p: float(means[(p, "I")][0] / means[(p, "I")][1])
+                     for p in paper.PAVEMENTS},
+        "worst_rel_diff": float(max(abs(means[c][o] / paper.TABLE1[c][o] - 1)
+                                    for c in paper.TABLE1 for o in range(3))),
+        "max_change": 0.0 if not first else float(max(
+            np.max(np.abs(means[c] / first[0]["means"][c] - 1)) for c in means)),
+    }
 
 
 def sensitivity_variants(preset: str = "calibrated") -> dict[str, Variant]:
@@ -390,19 +394,16 @@ def compare_meshes(
     damping and pavement; keyed by the refinement factor ``r``. ``executor="processes"``
     opens one pool for every mesh.
     """
-    if isinstance(executor, str):
-        with montecarlo.executor_scope(executor) as pool:
-            return compare_meshes(refinements, vehicle=vehicle, pavement=pavement,
-                                  n_samples=n_samples, seed=seed, preset=preset, executor=pool)
     reference = paper.bridge(damping=preset)
     out = {}
-    for r in refinements:
-        model = paper.with_damping(paper.deck(refinement=r), paper.PRESETS[preset]["f2_hz"])
-        out[r] = montecarlo.run(model, paper.VEHICLES[vehicle], paper.pavement(pavement, preset),
-                                n_samples=n_samples, seed=seed, speed=paper.SPEED,
-                                lane_y=paper.LANE_Y, nodes=_output_nodes(model, reference),
-                                executor=executor, chunk_size=max(1, -(-n_samples // 2)),
-                                progress=False)
+    with montecarlo.executor_scope(executor) as pool:  # one named pool for every mesh
+        for r in refinements:
+            model = paper.with_damping(paper.deck(refinement=r), paper.PRESETS[preset]["f2_hz"])
+            out[r] = montecarlo.run(
+                model, paper.VEHICLES[vehicle], paper.pavement(pavement, preset),
+                n_samples=n_samples, seed=seed, speed=paper.SPEED, lane_y=paper.LANE_Y,
+                nodes=_output_nodes(model, reference), executor=pool,
+                chunk_size=max(1, -(-n_samples // 2)), progress=False)
     return out
 
 
@@ -484,7 +485,10 @@ def profile_summary(profile: list[dict]) -> dict:
     admitted, and the literal reading's objective excess in bootstrap SEs."""
     best = min(profile, key=lambda r: r["objective"])
     admitted = [r["f2_hz"] for r in profile if r["admitted"] and r["reading"] == "family"]
-    literal = next(r for r in profile if r["reading"] == "literal")
+    literal = next((r for r in profile if r["reading"] == "literal"), None)
+    if literal is None or not profile:
+        raise ValueError("profile must hold the literal reading's row (reading='literal'), "
+                         "as paper.calibrate's profile does")
     return {"best_f2_hz": float(best["f2_hz"]),
             "lowest_admitted_f2_hz": float(min(admitted)) if admitted else None,
             "mass_proportional_admitted": any(np.isinf(f) for f in admitted),
@@ -499,13 +503,16 @@ def pavement_levels_table(calibration, preset: str = "calibrated") -> Table:
     ``G_d(0.1 cycle/m)`` [1e-6 m^3], its ISO 8608 class and nearest Honda condition, and the
     ISO class of the uncalibrated Honda mapping (``paper.pavement(name, "honda")``).
     """
+    if preset not in paper.PRESETS:
+        raise ValueError(f"preset must be one of {sorted(paper.PRESETS)}, got {preset!r}")
     levels = paper.PRESETS[preset]["a"]
     rows = tuple((r["pavement"], f"{r['a']:.4g}", f"{levels[r['pavement']]:.4g}",
                   f"{1e6 * r['gd0']:.0f}", r["iso_class"], r["honda_condition"],
                   paper.pavement(r["pavement"], "honda").iso_class())
                  for r in calibration.summary())
-    return Table(("pavement", "a refitted", f"a preset ({preset})", "Gd(0.1) [1e-6 m³]",
-                  "ISO class", "nearest Honda", "ISO class, Honda mapping"), rows)
+    return Table(("pavement", "a refitted [m³/cycle]", f"a preset ({preset}) [m³/cycle]",
+                  "Gd(0.1) [1e-6 m³]", "ISO class", "nearest Honda",
+                  "ISO class, Honda mapping"), rows)
 
 
 def vehicle_i_contrast(means: dict) -> dict[str, float]:

@@ -116,3 +116,34 @@ def test_plot_running_mean_draws_the_prefix_means_band_and_reference():
     assert band[:, 1].min() == pytest.approx(np.min(mean - 2 * se[4:]), rel=1e-12)
     with pytest.raises(ValueError, match="start must be between 1 and"):
         plots.plot_running_mean(x, start=0)
+
+
+def test_mean_deviation_rows_give_nan_where_the_samples_do_not_differ():
+    res = _synthetic()
+    flat = MonteCarloResult(t=res.t, mean=res.smooth, std=np.zeros_like(res.std), daf=res.daf,
+                            smooth=res.smooth, smooth_daf=res.smooth_daf, static=res.static,
+                            output_labels=res.output_labels)  # e.g. a moving force
+    (row, _) = montecarlo.mean_deviation_rows({("normal", "force"): flat})
+    assert row["max_abs_diff"] == 0.0 and np.isnan(row["rms_z"]) and np.isnan(row["max_abs_z"])
+
+
+@pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
+def test_z_of_a_linear_model_has_unit_variance():
+    """The physics behind chapter 04's test: with linear contact the mean response is the
+    smooth one, so z(t) is a t statistic with n - 1 degrees of freedom; its mean square over
+    the steps, averaged over independent seeds, is (n - 1)/(n - 3) = 1.02 for n = 100.
+    The steps are strongly correlated, so one seed's mean square scatters widely; over 40
+    seeds it was 1.20 with a standard error of 0.13 when this test was written (bound 0.4,
+    about 3 SE). A mean history off the smooth one by half a standard error fails it."""
+    from bvi_nb import bridges, roughness
+    from bvi_nb.vehicles import Oscillator
+
+    mass, f1 = 1000.0, 2.0  # [kg/m], [Hz]: EI from f1 = pi / (2 L^2) sqrt(EI / m)
+    beam = bridges.beam(10.0, mass * (f1 * 2 * 10.0**2 / np.pi) ** 2, mass, 10,
+                        damping_ratio=0.02)
+    car = Oscillator(mass=500.0, damping=2.0e3, stiffness=2.0e5)
+    psd = roughness.HondaPSD(a=2e-6, f_max=1.0)
+    z2 = [np.nanmean(montecarlo.mean_deviation(montecarlo.run(
+        beam, car, psd, n_samples=100, seed=s, speed=10.0, nodes=[6], n_modes=10,
+        progress=False)) ** 2) for s in range(40)]
+    assert np.mean(z2) == pytest.approx(99 / 97, abs=0.4)

@@ -1,7 +1,9 @@
 """Chapter 08's package helpers: the tables, the deviation summaries, the mesh-edge check,
 and ``executor="processes"`` on every call of the chapter that takes an executor."""
 
-from concurrent.futures import ThreadPoolExecutor
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from types import SimpleNamespace
 
 import numpy as np
@@ -57,6 +59,8 @@ def test_profile_summary_reads_the_best_and_lowest_admitted_f2():
     assert summary["literal_excess_in_se"] == pytest.approx(22.5)
     none_admitted = [dict(p, admitted=p["reading"] == "literal") for p in PROFILE]
     assert study.profile_summary(none_admitted)["lowest_admitted_f2_hz"] is None
+    with pytest.raises(ValueError, match="profile must hold the literal reading's row"):
+        study.profile_summary([r for r in PROFILE if r["reading"] != "literal"])
 
 
 def test_stored_profile_excludes_the_literal_reading():
@@ -99,6 +103,8 @@ def test_pavement_levels_table_against_the_power_law_at_0_1_cycle_per_m():
         assert row[3] == f"{1e6 * a * 0.1 ** -1.94:.0f}"  # G = a n^-b at n = 0.1 cycle/m
         assert row[6] == paper.pavement(name, "honda").iso_class()
     assert [row[4] for row in table.rows] == ["B", "C"]  # 106e-6 and 305e-6 m^3
+    with pytest.raises(ValueError, match="preset must be one of"):
+        study.pavement_levels_table(cal, preset="nope")
 
 
 # --- the mesh-edge check and the claims table ---
@@ -137,6 +143,8 @@ def test_executor_scope_yields_none_a_pool_or_the_given_executor():
         assert c is given
     with montecarlo.executor_scope("processes") as pool:
         assert pool.submit(pow, 2, 10).result() == 1024
+    with pytest.raises(RuntimeError, match="after shutdown"):
+        pool.submit(pow, 2, 2)  # the named pool is shut down at the end of the block
     with pytest.raises(ValueError, match="executor 'threads' unknown"), \
             montecarlo.executor_scope("threads"):
         pass
@@ -184,3 +192,32 @@ def test_study_runs_with_one_named_pool_are_bitwise_the_serial_runs():
                for c in rows[None][0]["means"])
     with pytest.raises(ValueError, match="executor 'pool' unknown"):
         study.run_study(cases=study.CASES[:1], executor="pool", **options)
+
+
+def test_an_error_in_a_named_pool_block_cancels_the_chunks_not_yet_started():
+    futures = []
+    with pytest.raises(KeyboardInterrupt), montecarlo.executor_scope("processes") as pool:
+        futures += [pool.submit(time.sleep, 0.2) for _ in range(12)]
+        raise KeyboardInterrupt  # as a kernel interrupt would, right after submitting
+    assert all(f.done() for f in futures)
+    # at most workers + 1 calls are handed to the workers ahead; the rest never run
+    assert sum(f.cancelled() for f in futures) >= 12 - (os.cpu_count() or 1) - 1
+
+
+class _CountingPool(ProcessPoolExecutor):
+    made = 0
+
+    def __init__(self, *args, **kwargs):
+        type(self).made += 1
+        super().__init__(*args, **kwargs)
+
+
+@pytest.mark.filterwarnings("ignore::bvi_nb.simulate.TensileContactWarning")
+def test_a_named_executor_opens_one_pool_per_study_call(monkeypatch):
+    monkeypatch.setattr(montecarlo, "ProcessPoolExecutor", _CountingPool)
+    options = dict(n_samples=4, seed=3, n_modes=8, progress=False)
+    study.run_study(cases=study.CASES[:2], executor="processes", **options)
+    study.sensitivity({"a": study.Variant(n_modes=8), "b": study.Variant(n_modes=6)},
+                      n_samples=4, executor="processes")
+    study.compare_meshes((1, 2), n_samples=2, executor="processes")
+    assert _CountingPool.made == 3  # one each, not one per case, variant or mesh
