@@ -291,10 +291,8 @@ def _sensitivity_row(name: str, var: Variant, reference_bridge: Bridge, first: l
              for p in paper.PAVEMENTS for v in paper.VEHICLES}
     return {
         "name": name, "f1_hz": float(model.frequencies(1)[0]), "means": means,
-        "contrast": {p: float(means[(p, "I")][0] / means[(p, "I")][1])
-                     for p in paper.PAVEMENTS},
-        "worst_rel_diff": float(max(abs(means[c][o] / paper.TABLE1[c][o] - 1)
-                                    for c in paper.TABLE1 for o in range(3))),
+        "contrast": vehicle_i_contrast(means),
+        "worst_rel_diff": max(abs(d["rel_diff"]) for d in table1_deviations(means)),
         "max_change": 0.0 if not first else float(max(
             np.max(np.abs(means[c] / first[0]["means"][c] - 1)) for c in means)),
     }
