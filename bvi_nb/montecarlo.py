@@ -33,12 +33,13 @@ import time
 import uuid
 import warnings
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from . import __version__, march, validation
 from .coupling import placements as _placements
@@ -800,7 +801,7 @@ def exit_with_parent(poll_seconds: float = 1.0) -> None:
 
 
 @contextlib.contextmanager
-def executor_scope(executor: Executor | str | None):
+def executor_scope(executor: Executor | str | None) -> Iterator[Executor | None]:
     """The executor to submit work to, for the duration of a ``with`` block.
 
     ``"processes"`` opens a process pool (one worker per core, workers exit with this
@@ -826,7 +827,7 @@ def executor_scope(executor: Executor | str | None):
 __all__ += ["running_mean", "mean_deviation", "mean_deviation_rows"]
 
 
-def running_mean(values) -> tuple[np.ndarray, np.ndarray]:
+def running_mean(values: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Running mean of samples taken in order, and its standard error.
 
     Parameters

@@ -6,6 +6,8 @@ Every function takes plain numpy arrays or package objects, draws on a matplotli
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -1126,8 +1128,9 @@ def _sweep_error_bars(ax, sweep, output: int, color: str, k: float) -> bool:
 # --- chapter 04/07 ---
 
 
-def plot_running_mean(values, *, labels=None, reference=None, axes=None, start: int = 10,
-                      ylabel: str = "mean DAF [-]"):
+def plot_running_mean(values, *, labels: Sequence[str] | None = None,
+                      reference: float | Sequence[float] | None = None, axes=None,
+                      start: int = 10, ylabel: str = "mean DAF [-]") -> np.ndarray:
     """Running mean of samples in order with its ±2 standard-error band, on a log sample axis.
 
     Parameters
@@ -1153,16 +1156,21 @@ def plot_running_mean(values, *, labels=None, reference=None, axes=None, start: 
     """
     from .montecarlo import running_mean
 
-    x = np.asarray(values, dtype=float)
-    x2 = x.reshape(x.shape[0], -1)
-    if not 1 <= start <= x2.shape[0]:
-        raise ValueError(f"start must be between 1 and the number of samples {x2.shape[0]}, "
+    mean, se = running_mean(values)  # refuses values that are not (n,) or (n, m)
+    mean, se = mean.reshape(mean.shape[0], -1), se.reshape(se.shape[0], -1)
+    n_samples, m = mean.shape
+    if not 1 <= start <= n_samples:
+        raise ValueError(f"start must be between 1 and the number of samples {n_samples}, "
                          f"got {start}")
-    mean, se = running_mean(x2)
-    n = np.arange(1, x2.shape[0] + 1)
-    axes = _axes_grid(axes, 1, x2.shape[1], height=3.0).ravel()
-    refs = [None] * x2.shape[1] if reference is None else np.broadcast_to(
-        np.asarray(reference, dtype=float), (x2.shape[1],))
+    if labels is not None and len(labels) != m:
+        raise ValueError(f"labels must name the {m} columns of values, got {len(labels)}")
+    if reference is not None and np.size(reference) not in (1, m):
+        raise ValueError(f"reference must be one value or one per column ({m}), "
+                         f"got {np.size(reference)}")
+    n = np.arange(1, n_samples + 1)
+    axes = _axes_grid(axes, 1, m, height=3.0).ravel()
+    refs = [None] * m if reference is None else np.broadcast_to(
+        np.asarray(reference, dtype=float).ravel(), (m,))
     k = slice(start - 1, None)
     for o, ax in enumerate(axes):
         band = 2 * np.nan_to_num(se[k, o])

@@ -18,8 +18,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
-from . import montecarlo, paper
+from . import montecarlo, paper, validation
 from .bridges import Bridge
 from .calibration import reference_responses
 from .roughness import HondaPSD
@@ -494,7 +495,8 @@ def profile_summary(profile: list[dict]) -> dict:
             "literal_excess_in_se": float(literal["objective_excess"] / literal["excess_se"])}
 
 
-def pavement_levels_table(calibration, preset: str = "calibrated") -> Table:
+def pavement_levels_table(calibration: paper.Calibration, preset: str = "calibrated"
+                          ) -> Table:
     """The pavement levels of a :class:`bvi_nb.paper.Calibration` beside a preset's.
 
     Per pavement: the refitted ``a`` and the preset's [m^3/cycle at 1 cycle/m],
@@ -572,7 +574,8 @@ def claims_table(rows: list[dict]) -> Table:
                         r["verdict"]) for k, r in enumerate(rows, 1)))
 
 
-def edge_difference(coarse, fine, edges, speed: float = paper.SPEED,
+def edge_difference(coarse: montecarlo.MonteCarloResult, fine: montecarlo.MonteCarloResult,
+                    edges: npt.ArrayLike, speed: float = paper.SPEED,
                     within: float = 0.5) -> tuple[float, float]:
     """Largest SD difference between two meshes near element edges and elsewhere.
 
@@ -594,11 +597,18 @@ def edge_difference(coarse, fine, edges, speed: float = paper.SPEED,
         mesh's peak SD, at times when the vehicle is within ``within`` of an edge and at
         the other times.
     """
-    within = float(within)
-    if not within > 0:
-        raise ValueError(f"within must be a distance > 0 m, got {within!r}")
+    within = validation.positive("within", within, "m")
+    speed = validation.positive("speed", speed, "m/s")
+    if np.shape(coarse.std) != np.shape(fine.std) or not np.array_equal(coarse.t, fine.t):
+        raise ValueError("coarse and fine must be the same case on the same time grid "
+                         f"(SD shapes {np.shape(coarse.std)} and {np.shape(fine.std)})")
+    edges = np.asarray(edges, dtype=float).ravel()
+    if edges.size == 0:
+        raise ValueError("edges must hold at least one element-edge position [m]")
     x = speed * np.asarray(coarse.t)
-    edges = np.asarray(edges, dtype=float)
     difference = np.max(np.abs(fine.std - coarse.std), axis=1) / coarse.std.max()
     near = np.min(np.abs(x[:, None] - edges[None, :]), axis=1) < within
+    if near.all() or not near.any():
+        raise ValueError(f"within = {within} m puts {'every' if near.all() else 'no'} time "
+                         "step near an edge; nothing to compare")
     return float(difference[near].max()), float(difference[~near].max())

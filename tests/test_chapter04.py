@@ -116,6 +116,12 @@ def test_plot_running_mean_draws_the_prefix_means_band_and_reference():
     assert band[:, 1].min() == pytest.approx(np.min(mean - 2 * se[4:]), rel=1e-12)
     with pytest.raises(ValueError, match="start must be between 1 and"):
         plots.plot_running_mean(x, start=0)
+    with pytest.raises(ValueError, match="labels must name the 2 columns"):
+        plots.plot_running_mean(x, labels=["a"])
+    with pytest.raises(ValueError, match=r"reference must be one value or one per column \(2\)"):
+        plots.plot_running_mean(x, reference=[1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="values must have shape"):
+        plots.plot_running_mean(np.ones((4, 2, 2)))
 
 
 def test_mean_deviation_rows_give_nan_where_the_samples_do_not_differ():

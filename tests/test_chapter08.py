@@ -119,8 +119,15 @@ def test_edge_difference_separates_a_bump_at_an_edge_from_the_rest():
     assert near == pytest.approx(0.08) and elsewhere == pytest.approx(0.01)
     near, elsewhere = study.edge_difference(coarse, fine, [15.0], speed=10.0)
     assert near == pytest.approx(0.01) and elsewhere == pytest.approx(0.08)
-    with pytest.raises(ValueError, match="within must be a distance > 0 m"):
+    with pytest.raises(ValueError, match="within must be > 0 m"):
         study.edge_difference(coarse, fine, [5.0], within=0.0)
+    with pytest.raises(ValueError, match="edges must hold at least one"):
+        study.edge_difference(coarse, fine, [], speed=10.0)
+    with pytest.raises(ValueError, match="puts every time step near an edge"):
+        study.edge_difference(coarse, fine, [5.0], speed=10.0, within=100.0)
+    with pytest.raises(ValueError, match="the same case on the same time grid"):
+        study.edge_difference(coarse, SimpleNamespace(t=t[1:], std=fine.std[1:]), [5.0],
+                              speed=10.0)
 
 
 def test_claims_table_shows_margin_se_and_verdict():
