@@ -18,7 +18,15 @@ import matplotlib  # noqa: E402  (after the thread caps, which must precede nump
 
 matplotlib.use("Agg")
 
+import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """Close every matplotlib figure a test leaves open (the figure tests draw many)."""
+    yield
+    plt.close("all")
 
 
 @pytest.fixture(scope="session", autouse=True)

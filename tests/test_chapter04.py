@@ -1,22 +1,11 @@
 """Helpers behind chapters 04 (Monte Carlo) and 07 (scale-out): running means, the
 standardised mean-minus-smooth statistic and the running-mean figure."""
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from bvi_nb import montecarlo, plots  # noqa: E402
-from bvi_nb.montecarlo import MonteCarloResult  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    plt.close("all")
+from bvi_nb import montecarlo, plots
+from bvi_nb.montecarlo import MonteCarloResult
 
 
 def _prefix_stats(x):

@@ -1,16 +1,11 @@
 """Chapter 06 (explorer and speed sweep): standard errors and error bars of a speed sweep,
 its table, Frýba's DAF curve, and the explorer's preset vehicle fields."""
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from bvi_nb import bridges, montecarlo, paper, plots, roughness, simulate, sweep  # noqa: E402
-from bvi_nb.vehicles import GRAVITY, MovingForce, Oscillator  # noqa: E402
+from bvi_nb import bridges, montecarlo, paper, plots, roughness, simulate, sweep
+from bvi_nb.vehicles import GRAVITY, MovingForce, Oscillator
 
 L, MASS, F1 = 10.0, 1000.0, 2.0  # beam span [m], mass [kg/m], first frequency [Hz]
 EI = MASS * (F1 * 2 * L**2 / np.pi) ** 2  # f1 = pi / (2 L^2) sqrt(EI / m)
@@ -18,12 +13,6 @@ MIDSPAN = 6  # node of a 10-element beam
 CAR = Oscillator(mass=500.0, damping=2.0e3, stiffness=2.0e5)  # 3.2 Hz, zeta = 0.1
 PSD = roughness.HondaPSD(a=2e-6, f_max=1.0)
 SPEEDS, N, SEED = (6.0, 14.0), 5, 3
-
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    plt.close("all")
 
 
 @pytest.fixture(scope="module")

@@ -11,17 +11,11 @@ a solver's last digits do. Refresh after an intended change, and look at the ima
 
 from types import SimpleNamespace
 
-import matplotlib
+import numpy as np
+from _baseline import TOLERANCE, compare  # noqa: F401  (shared pytest-mpl settings)
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from _baseline import TOLERANCE, compare  # noqa: E402, F401  (shared pytest-mpl settings)
-
-from bvi_nb import paper, plots  # noqa: E402
-from bvi_nb.vehicles import QuarterCar  # noqa: E402
+from bvi_nb import paper, plots
+from bvi_nb.vehicles import QuarterCar
 
 T = np.linspace(0.0, 2.6, 261)  # s
 
@@ -37,12 +31,6 @@ def _run(scale: float, t=T):
         output_labels=("node 10", "node 38", "node 59"), speed=10.0,
         tyre_force=(1e5 * (1 + 2 * wiggle))[None, :, None], static_wheel_load=np.array([1e5]),
         vehicle_acceleration=(20 * wiggle)[None, :, None])
-
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    plt.close("all")
 
 
 @compare

@@ -1,21 +1,10 @@
 """The course figures and the closed-form helpers behind notebooks 01 and 02."""
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from bvi_nb import bridges, plate, plots  # noqa: E402
-from bvi_nb import roughness as rg  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    plt.close("all")
+from bvi_nb import bridges, plate, plots
+from bvi_nb import roughness as rg
 
 
 def test_navier_frequency_is_the_closed_form_and_checks_input():

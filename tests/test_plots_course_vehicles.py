@@ -6,23 +6,12 @@ closed-form vehicles, so every expected line is known.
 
 from types import SimpleNamespace
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from bvi_nb import paper, plots  # noqa: E402
+from bvi_nb import paper, plots
 
 T = np.linspace(0.0, 2.0, 101)
-
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    plt.close("all")
 
 
 def _run(scale, t=T):

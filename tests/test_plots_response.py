@@ -6,23 +6,12 @@ every expected line is known in closed form.
 
 from types import SimpleNamespace
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from bvi_nb import bridges, plots  # noqa: E402
+from bvi_nb import bridges, plots
 
 T = np.linspace(0.0, 2.0, 201)
-
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    plt.close("all")
 
 
 def _crossing():

@@ -1,21 +1,11 @@
 """Roughness figures: log axes, the plotted data, labels with units (Agg backend)."""
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from bvi_nb import plots  # noqa: E402
-from bvi_nb import roughness as rg  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    plt.close("all")
+from bvi_nb import plots
+from bvi_nb import roughness as rg
 
 
 def test_plot_psd_lines_are_the_psds_on_log_axes():
