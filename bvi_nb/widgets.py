@@ -627,11 +627,7 @@ class Explorer:
         table = res.table()
         self.sweep_text.value = html.escape(f"{s['vehicle']}, {_label_of(s['pavement'])}: "
                                             f"{table.caption()}; {table.peaks()[0]}")
-        fig = Figure(figsize=(9, 4.2), layout="constrained")
-        plots.plot_speed_sweep(res, ax=fig.subplots(),
-                               title=f"{s['vehicle']}, {_label_of(s['pavement'])}")
-        self.figures["sweep"] = fig
-        self._show(self.sweep_out, fig)
+        self._show_sweep("sweep", plots.plot_speed_sweep, res, s)
         return True
 
     def run_exact_sd_sweep(self) -> bool:
@@ -663,9 +659,12 @@ class Explorer:
             f"{s['vehicle']}, {_label_of(s['pavement'])}: largest peak SD "
             f"{res.std_peak_ratio[k, o]:.3f} of the static peak at {res.output_labels[o]}, "
             f"v = {res.speeds[k]:g} m/s ({int(res.n_marches.sum())} marches, no sampling)")
-        fig = Figure(figsize=(9, 4.2), layout="constrained")
-        plots.plot_exact_sd_sweep(res, ax=fig.subplots(),
-                                  title=f"{s['vehicle']}, {_label_of(s['pavement'])}")
-        self.figures["exact_sweep"] = fig
-        self._show(self.sweep_out, fig)
+        self._show_sweep("exact_sweep", plots.plot_exact_sd_sweep, res, s)
         return True
+
+    def _show_sweep(self, key: str, plot, res, s: dict) -> None:
+        """Draw a sweep result with ``plot`` into the sweep tab, kept as ``figures[key]``."""
+        fig = Figure(figsize=(9, 4.2), layout="constrained")
+        plot(res, ax=fig.subplots(), title=f"{s['vehicle']}, {_label_of(s['pavement'])}")
+        self.figures[key] = fig
+        self._show(self.sweep_out, fig)
