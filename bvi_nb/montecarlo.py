@@ -559,17 +559,9 @@ def run(
         n_terms = validation.count("n_terms", n_terms, minimum=2)
     _check_psd(psd)
     _check_method(method, contact, executor, checkpoint)
-    if isinstance(executor, str):
-        with _named_executor(executor) as pool:
-            return run(bridge, vehicle, psd, n_samples=n_samples, seed=seed, speed=speed,
-                       lane_y=lane_y, nodes=nodes, points=points, dt=dt, n_modes=n_modes,
-                       chunk_size=chunk_size, executor=pool, progress=progress,
-                       approach=approach, dx=dx, n_terms=n_terms, checkpoint=checkpoint,
-                       contact=contact, coherence=coherence, backend=backend,
-                       method=method)
-    if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise ValueError(f"executor must be a concurrent.futures.Executor, 'processes', "
-                         f"'none' or None, got {executor!r}")
+    _check_executor(executor)  # before any work; a named pool opens only to submit chunks
+    if executor == "none":
+        executor = None
     track = None
     if coherence is not None:
         track = _widest_track(vehicle, lane_y, bridge)
@@ -643,19 +635,8 @@ def run(
                 if bar is not None:
                     bar.update(task.count)
         else:
-            futures = [executor.submit(_run_chunk, task) for task in tasks]
-            index = {id(f): i for i, f in enumerate(futures)}
-            ready: dict[int, tuple] = {}
-            next_i = 0
-            for fut in as_completed(futures):
-                i = index.pop(id(fut))
-                ready[i] = fut.result()
-                futures[i] = None  # drop the future (and an executor's copy) once read
-                if bar is not None:
-                    bar.update(tasks[i].count)
-                while next_i in ready:  # accumulate in sample order only
-                    consume(*ready.pop(next_i))
-                    next_i += 1
+            with executor_scope(executor) as pool:
+                _consume_in_order(pool, tasks, consume, bar)
     finally:
         if bar is not None:
             bar.close()
@@ -667,6 +648,23 @@ def run(
         smooth=smooth.displacement[0], smooth_daf=smooth.daf()[0], static=smooth.static,
         output_labels=smooth.output_labels, inputs=inputs, lift_off=lift_off,
     )
+
+
+def _consume_in_order(executor: Executor, tasks: list, consume, bar) -> None:
+    """Submit every chunk to ``executor`` and ``consume`` the results in sample order."""
+    futures = [executor.submit(_run_chunk, task) for task in tasks]
+    index = {id(f): i for i, f in enumerate(futures)}
+    ready: dict[int, tuple] = {}
+    next_i = 0
+    for fut in as_completed(futures):
+        i = index.pop(id(fut))
+        ready[i] = fut.result()
+        futures[i] = None  # drop the future (and an executor's copy) once read
+        if bar is not None:
+            bar.update(tasks[i].count)
+        while next_i in ready:  # accumulate in sample order only
+            consume(*ready.pop(next_i))
+            next_i += 1
 
 
 def _check_method(method: str, contact: str, executor, checkpoint) -> None:
@@ -753,22 +751,16 @@ def _check_run_memory(n_samples, chunk_size, smooth, path_length, dx, n_terms, p
         hint="use a smaller chunk_size or fewer samples")
 
 
-@contextlib.contextmanager
-def _named_executor(name: str):
-    """``"processes"``: a process pool (workers exit with this process); ``"none"``: None."""
-    if name == "none":
-        yield None
-    elif name == "processes":
-        pool = ProcessPoolExecutor(initializer=exit_with_parent)
-        try:
-            yield pool
-        except BaseException:  # an error or an interrupt: drop the chunks not yet started
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
-        pool.shutdown(wait=True)
-    else:
-        raise ValueError(f"executor {name!r} unknown; pass 'processes', 'none', None or a "
-                         "concurrent.futures.Executor")
+def _check_executor(executor) -> None:
+    """Refuse an ``executor`` that is not ``None``, ``"processes"``, ``"none"`` or an object
+    with a ``submit`` method, naming the argument."""
+    if isinstance(executor, str):
+        if executor not in ("processes", "none"):
+            raise ValueError(f"executor {executor!r} unknown; pass 'processes', 'none', None "
+                             "or a concurrent.futures.Executor")
+    elif executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ValueError(f"executor must be a concurrent.futures.Executor, 'processes', "
+                         f"'none' or None, got {executor!r}")
 
 
 def exit_with_parent(poll_seconds: float = 1.0) -> None:
@@ -812,14 +804,17 @@ def executor_scope(executor: Executor | str | None) -> Iterator[Executor | None]
     :func:`bvi_nb.paper.calibrate_pavements`) use it so that one named pool serves them all.
     The results do not depend on the choice: the samples and their arithmetic are the same.
     """
-    if isinstance(executor, str):
-        with _named_executor(executor) as pool:
-            yield pool
-    elif executor is None or callable(getattr(executor, "submit", None)):
-        yield executor
-    else:
-        raise ValueError(f"executor must be a concurrent.futures.Executor, 'processes', "
-                         f"'none' or None, got {executor!r}")
+    _check_executor(executor)
+    if executor != "processes":
+        yield None if executor == "none" else executor
+        return
+    pool = ProcessPoolExecutor(initializer=exit_with_parent)
+    try:
+        yield pool
+    except BaseException:  # an error or an interrupt: drop the chunks not yet started
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 # --- chapter 04/07 ---
