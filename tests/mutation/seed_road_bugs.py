@@ -112,8 +112,8 @@ def run(tests: list[str], env: dict) -> list[str]:
     """Names of the failing tests (``file::test``)."""
     failed = []
     for test in tests:
-        proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rf", "-p",
-                               "no:cacheprovider", test], cwd=ROOT, capture_output=True,
+        proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rf", "-n", "0",
+                               "-p", "no:cacheprovider", test], cwd=ROOT, capture_output=True,
                               text=True, env=env)
         if proc.returncode == 1:  # tests failed
             failed += [line.split()[1].split("/")[-1].split("[")[0]
