@@ -329,12 +329,14 @@ def _check_run_memory(n_samples, chunk_size, plan: CrossingPlan, dx, n_terms, ps
     crossing would not fit in the memory limit."""
     smooth, path_length = plan.smooth, plan.path_length
     nt, n_out = smooth.response.shape[1:]
-    n_veh = smooth.contact_force.shape[2]
+    n_contacts = smooth.tyre_force.shape[2]
+    n_vehicle_dofs = sum(dofs.shape[2] for dofs in smooth.vehicle_dofs)
     n_points = int(path_length / dx) + 2
     terms = default_n_terms(psd, path_length, dx) if n_terms is None else n_terms
     state = 8.0 * (n_samples * n_out + 2 * nt * n_out)  # daf + Welford mean, m2
     chunk = (profile_bytes(chunk_size, n_points, terms)
-             + crossing_bytes(nt, chunk_size, n_veh, smooth.n_modes, n_out))
+             + crossing_bytes(nt, chunk_size, n_contacts, smooth.n_modes, n_out,
+                              n_vehicle_dofs=n_vehicle_dofs))
     validation.check_memory(
         f"a Monte Carlo run of {n_samples} samples in chunks of {chunk_size} "
         f"({nt} steps, {smooth.n_modes} modes)", 2 * state + chunk,

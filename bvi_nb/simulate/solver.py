@@ -314,7 +314,8 @@ def _time_grid(bridge, places, roads, opts: CrossingOptions, *, n_q, n_out) -> d
     steps = crossing_time / dt + free_time / dt + 1
     validation.check_memory(
         f"a crossing of {steps:.4g} time steps x {n_samples} samples x {n_q} modes",
-        crossing_bytes(steps, n_samples, len(contacts), n_q, n_out, opts.needs_kinematics),
+        crossing_bytes(steps, n_samples, len(contacts), n_q, n_out, opts.needs_kinematics,
+                       n_vehicle_dofs=sum(p.vehicle.n_dof for p in places)),
         hint="check speed, free_time and dt, or use fewer samples per chunk")
     n_cross = int(np.ceil(crossing_time / dt - 1e-9))
     dt = crossing_time / n_cross

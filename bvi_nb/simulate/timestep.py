@@ -152,13 +152,28 @@ def _default_dt(bridge, placements, speed, f_road, crossing_time) -> float:
 
 
 def crossing_bytes(n_steps: float, n_samples: int, n_vehicles: int, n_modes: int,
-                   n_outputs: int, kinematics: bool = False) -> float:
-    """Bytes :func:`crossing` allocates for ``n_steps`` steps, ``n_vehicles`` contacts: the
-    contact rows ``(n_contacts, 3, nt, n_modes)``, the road input ``(n_samples, nt,
-    n_contacts, 3)`` and the histories (outputs, tyre forces, deck and contact motion,
-    vehicle DOFs -- counted as two per contact), 8 bytes each."""
-    per_step = (3 * n_vehicles * n_modes + 3 * n_samples * n_vehicles
-                + n_samples * n_outputs * (3 if kinematics else 1) + 8 * n_samples * n_vehicles
+                   n_outputs: int, kinematics: bool = False, *,
+                   n_vehicle_dofs: int | None = None) -> float:
+    """Bytes :func:`crossing` holds at its peak for ``n_steps`` steps and ``n_vehicles``
+    contacts (wheels), 8 each: the contact rows ``(n_contacts, 3, nt, n_modes)``; the road
+    input ``(n_samples, nt, n_contacts, 3)``; the march's histories (outputs, tyre forces,
+    deck and contact motion, lift-off flags, the vehicles' DOFs and their accelerations) and
+    the outputs' sample-major copy; the outputs with their load-effect terms and the tyre
+    forces they read; and the result's per-vehicle force and motion and lift-off fractions.
+    ``n_vehicle_dofs`` is the vehicles' DOF count (``None``: two per contact).
+
+    The peak when the march's samples run on two threads (their parts are joined: a second
+    copy of the histories); above it on one thread. Against tracemalloc's peak for HS20
+    over a three-span beam (7165 steps, a deflection and two moments): 591 MiB counted and
+    597 MiB allocated with 200 samples (two threads); 124 and 89 MiB with 40 (one thread).
+    """
+    dofs = 2 * n_vehicles if n_vehicle_dofs is None else n_vehicle_dofs
+    per_sample = (3 * n_vehicles  # road input
+                  + n_outputs * (3 if kinematics else 1) + 3 * n_vehicles + n_vehicles / 8
+                  + 2 * dofs + n_outputs  # the march's histories, outputs laid out again
+                  + n_outputs + n_vehicles + 1  # outputs, tyre forces read, one term
+                  + 4 * n_vehicles)  # per-vehicle force and motion (at most), lift-off
+    per_step = (3 * n_vehicles * n_modes + n_samples * per_sample
                 + 2 * n_outputs + 2 * n_vehicles + n_vehicles**2 + 1)
     return 8.0 * float(n_steps) * per_step
 

@@ -169,7 +169,8 @@ def _estimate(study: Study, ci: CaseInputs, path) -> dict:
         marches = -(-samples // per_march)
     if marches is None:  # the exact method refines its frequency grid: at least 65
         marches = 65
-    chunk = crossing_bytes(steps, per_march, n_contacts, modes, n_out)
+    chunk = crossing_bytes(steps, per_march, n_contacts, modes, n_out,
+                           n_vehicle_dofs=sum(p.vehicle.n_dof for p in places))
     if method.kind in ("monte-carlo", "superposition"):
         chunk += profile_bytes(per_march, n_points, default_n_terms(ci.psd, length, dx))
     dataset = 8.0 * (samples * n_out + 5 * steps * n_out)
