@@ -127,9 +127,7 @@ def _member_of(bridge, output: Output):
 def _bending(order: int):
     def rows(bridge, output: Output) -> OutputRows:
         m, position = _member_of(bridge, output)
-        dofs, weights = effects.bending_rows(bridge, m, position, order)
-        return OutputRows((Term(0, dofs, effects.member_rigidity(bridge, m, position)
-                                * weights),))
+        return OutputRows((Term(0, *effects.moment_rows(bridge, m, position, order)),))
     return rows
 
 

@@ -9,7 +9,11 @@ Sign conventions (displacements upward positive, ``x`` along the traffic):
 * bending moment ``M = EI w''`` [N m] of a member: **sagging positive** (tension in the
   bottom fibre), from the member element's own interpolation (the Hermite cubic of its end
   dofs: ``M`` linear and the shear constant within an element; exact at the nodes for
-  nodal loads, since the Euler element's nodal displacements are then exact). A wheel
+  nodal loads, since the Euler element's nodal displacements are then exact). On an
+  interior node of a plate deck's girder or cross-beam, the mean of the two elements' end
+  values: the slab passes a couple and a force to the member at each node, so they differ
+  there (by a few per cent on the paper's deck) and the mean is the member's value as the
+  mesh is refined (:func:`moment_rows`). A wheel
   *inside* the element of a beam bridge's section adds that element's fixed-fixed
   solution under the wheel (:func:`in_element_lines`), so the static moment and shear are
   exact for any wheel position;
@@ -37,6 +41,7 @@ from .mesh import locate
 from .model import Bridge, Member
 
 __all__ = ["FIBRES", "bending_rows", "in_element_lines", "member", "member_rigidity",
+           "moment_rows",
            "plate_moment_rows",
            "reaction_terms",
            "strain_rows", "support_nodes", "support_shape_rows"]
@@ -80,22 +85,80 @@ def _member_dofs(bridge: Bridge, m: Member, element: int) -> tuple[np.ndarray, n
     return dofs, np.array([1.0, sign, 1.0, sign])
 
 
+def _element_rows(bridge: Bridge, m: Member, element: int, offset: float, size: float,
+                  order: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(dofs, weights)`` of ``d^order w / ds^order`` in one element of member ``m``
+    (constrained dofs included, as -1)."""
+    if order == 2:
+        n = beam_element.shape_functions(np.array([offset]), np.array([size]))[2][0]
+    elif order == 3:
+        n = beam_element.shape_third_derivative(np.array([size]))[0]
+    else:  # pragma: no cover - internal
+        raise ValueError(f"order must be 2 or 3, got {order}")
+    dofs, signs = _member_dofs(bridge, m, element)
+    return dofs, n * signs
+
+
+def _sides(bridge: Bridge, lines: np.ndarray, position: float, axis: str) -> list:
+    """The elements ``(element, offset, size)`` that give a member's value at ``position``:
+    the one that holds it, or on an interior node of a plate deck's member both elements
+    that meet there (the slab passes a couple and a force to the girder at its nodes, so
+    the two elements' end values differ; on a beam bridge they agree)."""
+    element, offset, size = locate(lines, np.array([position]), axis)
+    e, off, h = int(element[0]), float(offset[0]), float(size[0])
+    if bridge.kind == "beam" or h <= 0.0:
+        return [(e, off, h)]
+    tol = 1e-9 * h
+    if off <= tol and e > 0 and lines[e] - lines[e - 1] > 0.0:
+        before = float(lines[e] - lines[e - 1])
+        return [(e - 1, before, before), (e, 0.0, h)]
+    if off >= h - tol and e + 2 < len(lines) and lines[e + 2] - lines[e + 1] > 0.0:
+        return [(e, h, h), (e + 1, 0.0, float(lines[e + 2] - lines[e + 1]))]
+    return [(e, off, h)]
+
+
+def _merged(parts: list) -> tuple[np.ndarray, np.ndarray]:
+    """The free dofs and summed weights of several ``(dofs, weights)`` rows."""
+    dofs = np.concatenate([d for d, _ in parts])
+    weights = np.concatenate([w for _, w in parts])
+    free = dofs >= 0
+    if len(parts) == 1:
+        return dofs[free].astype(np.int64), weights[free]
+    unique, where = np.unique(dofs[free], return_inverse=True)
+    summed = np.zeros(unique.size)
+    np.add.at(summed, where, weights[free])
+    return unique.astype(np.int64), summed
+
+
 def bending_rows(bridge: Bridge, m: Member, position: float, order: int
                  ) -> tuple[np.ndarray, np.ndarray]:
     """``(dofs, weights)`` of ``d^order w / ds^order`` of member ``m`` at ``position`` [m]
     along it (``x`` for a member along x, ``y`` along y); ``order`` 2 (curvature [1/m]) or
-    3 [1/m^2]. A position on a node belongs to the element on its positive side."""
+    3 [1/m^2]. A position on a node of a beam bridge belongs to the element on its positive
+    side; on an interior node of a plate deck's member it is the mean of the two elements'
+    end values (they differ by the couple or force the slab passes to the member there)."""
     lines = bridge.x_nodes if m.axis == "x" else bridge.y_nodes
-    element, offset, size = locate(lines, np.array([position]), "x" if m.axis == "x" else "y")
-    if order == 2:
-        n = beam_element.shape_functions(offset, size)[2][0]
-    elif order == 3:
-        n = beam_element.shape_third_derivative(size)[0]
-    else:  # pragma: no cover - internal
-        raise ValueError(f"order must be 2 or 3, got {order}")
-    dofs, signs = _member_dofs(bridge, m, int(element[0]))
-    free = dofs >= 0
-    return dofs[free].astype(np.int64), (n * signs)[free]
+    sides = _sides(bridge, lines, position, "x" if m.axis == "x" else "y")
+    return _merged([(d, w / len(sides)) for d, w in
+                    (_element_rows(bridge, m, e, off, h, order) for e, off, h in sides)])
+
+
+def moment_rows(bridge: Bridge, m: Member, position: float, order: int
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """``(dofs, weights)`` of the bending moment ``EI d2w/ds2`` [N m] (``order`` 2) or the
+    shear ``EI d3w/ds3`` [N] (``order`` 3) of member ``m`` at ``position`` [m], read as
+    :func:`bending_rows` reads it, each element with its own (damaged) rigidity."""
+    lines = bridge.x_nodes if m.axis == "x" else bridge.y_nodes
+    sides = _sides(bridge, lines, position, "x" if m.axis == "x" else "y")
+    if len(sides) == 1:
+        dofs, weights = bending_rows(bridge, m, position, order)
+        return dofs, member_rigidity(bridge, m, position) * weights
+    parts = []
+    for e, off, h in sides:
+        dofs, weights = _element_rows(bridge, m, e, off, h, order)
+        rigidity = member_rigidity(bridge, m, float(lines[e]) + 0.5 * h)
+        parts.append((dofs, rigidity * weights / len(sides)))
+    return _merged(parts)
 
 
 def member_rigidity(bridge: Bridge, m: Member, position: float) -> float:
