@@ -91,8 +91,10 @@ def _the_speed_sweep_figure_draws_the_summary(ds, summary_csv):
 
 
 def test_the_paper_study_file_gives_bvi_nb_papers_table1(tmp_path):
-    """The DAF columns of ``bvi-nb paper``'s table1.csv, as it writes them (4 decimals),
-    from the study's summary.csv: the same strings."""
+    """Every DAF column of ``bvi-nb paper``'s table1.csv (mean, SD, the 95 and 99 %
+    fractiles and their bootstrap intervals), as it writes them (4 decimals), from the
+    study's summary.csv: the same strings (the DAF samples themselves are bitwise equal,
+    test_the_paper_study_file_gives_the_paper_pipelines_numbers)."""
     path = reduced("paper_study.toml", tmp_path, 6)
     studies.run_study(path, tmp_path / "study", quiet=True)
     paper.run_paper(tmp_path / "paper", samples=6, executor="none", exact=False, quiet=True)
@@ -101,14 +103,14 @@ def test_the_paper_study_file_gives_bvi_nb_papers_table1(tmp_path):
     with (tmp_path / "paper" / "table1.csv").open() as handle:
         table1 = list(csv.DictReader(handle))
     assert len(ours) == len(table1) == 12
-    columns = {"daf_mean": "daf_mean", "daf_std": "daf_std", "daf_p95": "daf_p95",
-               "daf_p99": "daf_p99"}
+    columns = ("daf_mean", "daf_std", "daf_p95", "daf_p95_low", "daf_p95_high", "daf_p99",
+               "daf_p99_low", "daf_p99_high")
     for row, theirs in zip(ours, table1, strict=True):
         assert row["road"] == theirs["pavement"] and row["vehicle"] == (
             f"paper-{theirs['vehicle']}")
         assert row["output"] == f"node {theirs['node']}"
-        for mine, column in columns.items():
-            assert f"{float(row[mine]):.4f}" == theirs[column], column
+        for column in columns:
+            assert f"{float(row[column]):.4f}" == theirs[column], column
 
 
 def test_the_measured_profile_example_runs(tmp_path):
