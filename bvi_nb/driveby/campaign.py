@@ -111,7 +111,7 @@ def campaign(bridge, vehicle, *, speeds: tuple[float, float], n_passes: int,
     spacing = validation.positive("spacing", spacing, "m")
     root = np.random.SeedSequence(validation.seed("seed", seed))
     draws = np.random.default_rng(root.spawn(1)[0]).uniform(lo, hi, n)
-    bar, peaks = progress_bar(n, progress, "passes"), []
+    bar, peaks, resolution = progress_bar(n, progress, "passes"), [], 0.0
     for k, v in enumerate(draws):
         fleet, step, run_in = vehicle, dt, approach
         if signal == "residual":
@@ -128,12 +128,13 @@ def campaign(bridge, vehicle, *, speeds: tuple[float, float], n_passes: int,
                               n_modes=n_modes, approach=run_in)
         spec = spectrum(_pass_signal(c, signal), resolution_hz=resolution_hz)
         peaks.append(identify_frequency(spec, band).per_pass[0])
+        resolution = max(resolution, spec.resolution_hz)
         if bar is not None:
             bar.update(1)
     if bar is not None:
         bar.close()
     return Campaign(speeds=draws, signal=signal, frequency=FrequencyEstimate(
-        per_pass=np.array(peaks), band=tuple(band), resolution_hz=float("nan")))
+        per_pass=np.array(peaks), band=tuple(band), resolution_hz=resolution))
 
 
 def detection_probability(healthy: FrequencyEstimate, damaged: FrequencyEstimate, *,

@@ -24,7 +24,8 @@ class FrequencyEstimate:
     band : (float, float)
         The band searched [Hz].
     resolution_hz : float
-        The spectra's window resolution [Hz].
+        The spectra's window resolution [Hz] (of a campaign's passes, which differ in
+        length: the coarsest).
     """
 
     per_pass: np.ndarray

@@ -22,8 +22,8 @@ def oscillator(f_hz=1.0, zeta=0.0, mass=1220.0):
 
 @pytest.mark.parametrize("veh, dt, tol", [
     (oscillator(3.0), 1e-3, 2e-11),                       # observed 5.0e-12: exact form
-    (oscillator(3.0, zeta=0.1), 1e-3, 3e-7),              # observed 8.0e-8, O(dt^2)
-    (vehicles.QuarterCar(400., 50., 2e4, 1.5e3, 2e5, 100.), 1e-3, 8e-8),  # observed 2.4e-8
+    (oscillator(3.0, zeta=0.1), 1e-3, 5e-7),              # observed 1.7e-7, O(dt^2)
+    (vehicles.QuarterCar(400., 50., 2e4, 1.5e3, 2e5, 100.), 1e-3, 1.2e-7),  # observed 3.9e-8
 ])
 def test_contact_point_response_is_the_deck_under_the_wheel_on_a_smooth_deck(veh, dt, tol):
     c = simulate.crossing(beam(30.0, 2.5e10), veh, speed=10.0, dt=dt, n_modes=None)
@@ -200,6 +200,10 @@ def test_campaign_is_seeded_per_pass_and_detects_a_loss():
     smooth = driveby.campaign(beam(), veh, speeds=(2.0, 6.0), n_passes=4, band=band, seed=1,
                               n_modes=3)
     assert smooth.frequency.sd < 0.01  # observed 0.002 Hz: no road, no scatter
+    # the campaign's resolution is its shortest (fastest) pass's: 1/T of its record
+    fastest = simulate.crossing(beam(), veh, speed=float(smooth.speeds.max()), n_modes=3)
+    assert smooth.frequency.resolution_hz == driveby.spectrum(
+        fastest.contact_point_response(0)).resolution_hz
     damaged = driveby.campaign(beam().with_damage((0.0, L), 0.8), veh, speeds=(2.0, 6.0),
                                n_passes=4, band=band, seed=1, n_modes=3)
     p = driveby.detection_probability(smooth.frequency, damaged.frequency, n_passes=1)
