@@ -33,7 +33,7 @@ sign of the largest static value), so that a hogging moment over a support works
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass
 
 import numpy as np
 
@@ -208,6 +208,7 @@ class Output:
     """
 
     quantity: str
+    _: KW_ONLY  # the location is named: Output("displacement", node=38), never (.., 38)
     node: int | None = None
     point: tuple[float, float] | None = None
     x: float | None = None

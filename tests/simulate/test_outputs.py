@@ -124,3 +124,10 @@ def test_x_outputs_are_for_beams_only():
     with pytest.raises(ValueError, match="Output x=.*beam bridges"):
         simulate.crossing(paper.bridge(), CAR, speed=10.0, n_modes=4,
                           outputs=[Output("displacement", x=5.0)])
+
+
+def test_an_output_names_its_location():
+    """Output(quantity, *, node=..., ...): a bare second argument could be a node, a line
+    or a support, so it is refused (the issue's signature)."""
+    with pytest.raises(TypeError, match="positional"):
+        Output("displacement", 3)
