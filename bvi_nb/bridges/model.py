@@ -385,7 +385,8 @@ class Bridge:
             Where: a :class:`Region` or an ``x`` range ``(x0, x1)`` [m] (the whole
             cross-section there). An element belongs to it if its middle does.
         factor : float
-            Multiplies the stiffness of the elements there (> 0; 0.7 is a 30 % loss).
+            Multiplies the stiffness of the elements there (> 0; 0.7 is a 30 % loss, and a
+            factor above 1 a stiffening, e.g. a repair or a strengthened region).
 
         Returns
         -------

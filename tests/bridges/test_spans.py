@@ -96,7 +96,8 @@ def test_support_moments_and_reactions_match_the_three_moment_equation(spans):
                 reactions[i + 1] += a / length
         fe_r = [simulate.influence_line(model, Output("reaction", support=i), x)[0]
                 for i in range(len(spans) + 1)]
-        np.testing.assert_allclose(fe_r, reactions, rtol=1e-8, atol=1e-10)
+        # observed 3.2e-13 of the unit load (two and three spans)
+        np.testing.assert_allclose(fe_r, reactions, rtol=0.0, atol=1e-12)
 
 
 def exact_modes(l1, l2, count):
