@@ -292,8 +292,13 @@ def test_a_dask_cluster_gives_the_in_process_numbers_bitwise(tmp_path, restore_e
                                    quiet=True)
     local = studies.run_study(small(tmp_path / "local", 6), executor="dask-local",
                               quiet=True)
+    import xarray as xr
+
     for other in (studies.load_study(folder), studies.load_study(local)):
-        for name in ("daf", "mean", "std", "smooth_daf", "t"):
+        # every variable and coordinate, bitwise (the attributes hold the study file's
+        # text, which differs by its chunk_size line)
+        xr.testing.assert_equal(serial, other)
+        for name in serial.data_vars:
             np.testing.assert_array_equal(serial[name].values, other[name].values,
                                           err_msg=name)
 
