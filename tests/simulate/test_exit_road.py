@@ -31,6 +31,20 @@ def test_the_front_axle_keeps_its_excitation_after_it_leaves_the_deck():
     # observed: SD off / on the deck 0.91 (the same forced response; the body modes' start-up
     # transient has not quite died out on the deck); a level exit road would leave the
     # front tyre with a free decay only
-    assert 0.8 < np.std(front[off]) / np.std(front[steady]) < 1.1
+    continued = np.std(front[off]) / np.std(front[steady])
+    assert 0.8 < continued < 1.1
+    # the old behaviour, written out: a level road from where the front wheel leaves
+    road = _sine(length)
+    exit_x = L + 5.5  # road coordinate of the deck's far end for the front wheel
+    level = np.where(road.x > exit_x, np.interp(exit_x, road.x, road.elevation[0]),
+                     road.elevation[0])
+    flat = roughness.Profiles(road.x, level[None], np.where(road.x > exit_x, 0.0,
+                              road.slope[0])[None], f_max=road.f_max)
+    res_flat = simulate.crossing(deck, truck, speed=10.0, profile=flat, n_modes=4, dt=2e-4)
+    front_flat = res_flat.tyre_force[0, :, 0] - res_flat.static_wheel_load[0]
+    levelled = np.std(front_flat[off]) / np.std(front_flat[steady])
+    # observed 0.71 against 0.91: the front tyre, left with a free decay, loses a fifth of
+    # its excitation over the last 5.5 m
+    assert levelled < 0.85 * continued
     with pytest.raises(ValueError, match="shorter than the path"):
         simulate.crossing(deck, truck, speed=10.0, profile=_sine(L + 5.5), n_modes=4)
