@@ -8,7 +8,7 @@ import numpy as np
 from scipy import stats
 
 from .. import roughness, simulate, validation, vehicles
-from ..montecarlo.execution import progress_bar
+from ..montecarlo.execution import consume_in_order, executor_scope, progress_bar
 from .identify import FrequencyEstimate, identify_frequency, residual
 from .spectra import spectrum
 
@@ -59,11 +59,55 @@ def pair_grid(bridge, vehicle, *, speed: float, spacing: float, approach: float,
     return convoy, spacing / (speed * lag), float(max(approach, 0.0))
 
 
+@dataclass(frozen=True)
+class _Passes:
+    """A chunk of a campaign's passes, the unit of work an executor runs: pass ``k`` of
+    the campaign, for ``k = first, first + 1, ...``, at ``speeds[k - first]`` [m/s]."""
+
+    bridge: object
+    vehicle: object
+    first: int
+    speeds: tuple
+    settings: dict
+
+    @property
+    def count(self) -> int:
+        return len(self.speeds)
+
+
+def _one_pass(task: _Passes, k: int, v: float) -> tuple[float, float]:
+    """The peak frequency [Hz] in the band and the spectrum's resolution [Hz] of pass ``k``
+    at ``v`` [m/s] (roughness sample ``k`` of the campaign's root seed)."""
+    s = task.settings
+    psd, fleet, step, run_in = s["psd"], task.vehicle, s["dt"], s["approach"]
+    if s["signal"] == "residual":
+        fleet, step, run_in = pair_grid(task.bridge, task.vehicle, speed=v,
+                                        spacing=s["spacing"], approach=s["approach"],
+                                        f_road=None if psd is None else psd.f_max)
+    profile = None
+    if psd is not None:
+        length = simulate.path_length(task.bridge, fleet, approach=run_in, speed=v) + 1.0
+        dx = min(0.05, 0.5 / psd.f_max)
+        profile = roughness.sample(psd, length=length, dx=dx, n_samples=1, seed=s["seed"],
+                                   start=k)
+    c = simulate.crossing(task.bridge, fleet, speed=v, profile=profile, dt=step,
+                          n_modes=s["n_modes"], approach=run_in)
+    spec = spectrum(_pass_signal(c, s["signal"]), resolution_hz=s["resolution_hz"])
+    return float(identify_frequency(spec, s["band"]).per_pass[0]), spec.resolution_hz
+
+
+def _run_passes(task: _Passes) -> tuple[list, float]:
+    """The peaks [Hz] of a chunk's passes, in order, and their coarsest resolution [Hz]."""
+    found = [_one_pass(task, k, v) for k, v in enumerate(task.speeds, start=task.first)]
+    return [p for p, _ in found], max(r for _, r in found)
+
+
 def campaign(bridge, vehicle, *, speeds: tuple[float, float], n_passes: int,
              band: tuple[float, float], psd=None, seed: int = 0, signal: str = "contact",
              n_modes: int | None = None, approach: float = 0.0, dt: float | None = None,
              resolution_hz: float | None = None, spacing: float = 5.0,
-             progress: bool = False) -> Campaign:
+             progress: bool = False, executor=None, chunk_size: int | None = None
+             ) -> Campaign:
     """Cross ``bridge`` ``n_passes`` times with ``vehicle`` and identify a frequency each time.
 
     Pass ``k`` has a speed drawn uniformly in ``speeds`` and roughness sample ``k`` of
@@ -98,6 +142,12 @@ def campaign(bridge, vehicle, *, speeds: tuple[float, float], n_passes: int,
         whole number of steps behind, :func:`pair_grid`).
     progress : bool
         A tqdm bar over passes.
+    executor : concurrent.futures.Executor, "processes", "none" or None
+        Where the passes run, in chunks (:func:`bvi_nb.montecarlo.executor_scope`): in this
+        process (``None``, ``"none"``), a pool of processes, or a dask client's executor.
+        The numbers do not depend on it.
+    chunk_size : int, optional
+        Passes per task (default: the campaign in about eight tasks).
 
     Returns
     -------
@@ -111,30 +161,31 @@ def campaign(bridge, vehicle, *, speeds: tuple[float, float], n_passes: int,
     spacing = validation.positive("spacing", spacing, "m")
     root = np.random.SeedSequence(validation.seed("seed", seed))
     draws = np.random.default_rng(root.spawn(1)[0]).uniform(lo, hi, n)
-    bar, peaks, resolution = progress_bar(n, progress, "passes"), [], 0.0
-    for k, v in enumerate(draws):
-        fleet, step, run_in = vehicle, dt, approach
-        if signal == "residual":
-            fleet, step, run_in = pair_grid(bridge, vehicle, speed=float(v), spacing=spacing,
-                                            approach=approach,
-                                            f_road=None if psd is None else psd.f_max)
-        profile = None
-        if psd is not None:
-            length = simulate.path_length(bridge, fleet, approach=run_in, speed=v) + 1.0
-            dx = min(0.05, 0.5 / psd.f_max)
-            profile = roughness.sample(psd, length=length, dx=dx, n_samples=1, seed=seed,
-                                       start=k)
-        c = simulate.crossing(bridge, fleet, speed=float(v), profile=profile, dt=step,
-                              n_modes=n_modes, approach=run_in)
-        spec = spectrum(_pass_signal(c, signal), resolution_hz=resolution_hz)
-        peaks.append(identify_frequency(spec, band).per_pass[0])
-        resolution = max(resolution, spec.resolution_hz)
-        if bar is not None:
-            bar.update(1)
+    chunk = (max(1, -(-n // 8)) if chunk_size is None
+             else validation.count("chunk_size", chunk_size))
+    settings = {"psd": psd, "seed": seed, "signal": signal, "n_modes": n_modes,
+                "approach": approach, "dt": dt, "resolution_hz": resolution_hz,
+                "spacing": spacing, "band": tuple(band)}
+    tasks = [_Passes(bridge, vehicle, first, tuple(float(v) for v in draws[first:first + chunk]),
+                     settings) for first in range(0, n, chunk)]
+    peaks, resolution, bar = [], [0.0], progress_bar(n, progress, "passes")
+
+    def consume(found: list, coarsest: float) -> None:
+        peaks.extend(found)
+        resolution[0] = max(resolution[0], coarsest)
+
+    with executor_scope(executor) as pool:
+        if pool is None:
+            for task in tasks:
+                consume(*_run_passes(task))
+                if bar is not None:
+                    bar.update(task.count)
+        else:
+            consume_in_order(pool, _run_passes, tasks, consume, bar)
     if bar is not None:
         bar.close()
     return Campaign(speeds=draws, signal=signal, frequency=FrequencyEstimate(
-        per_pass=np.array(peaks), band=tuple(band), resolution_hz=resolution))
+        per_pass=np.array(peaks), band=tuple(band), resolution_hz=resolution[0]))
 
 
 def detection_probability(healthy: FrequencyEstimate, damaged: FrequencyEstimate, *,

@@ -44,7 +44,8 @@ def speed_range(speed: float, spread: float) -> tuple[float, float]:
     return speed * (1.0 - spread), speed * (1.0 + spread)
 
 
-def _campaign(study: Study, ci: CaseInputs, bridge, progress: bool) -> driveby.Campaign:
+def _campaign(study: Study, ci: CaseInputs, bridge, progress: bool,
+              executor=None) -> driveby.Campaign:
     method, run = study.method, study.run
     extra = {} if method.spacing is None else {"spacing": method.spacing}
     return driveby.campaign(bridge, ci.vehicle,
@@ -52,19 +53,20 @@ def _campaign(study: Study, ci: CaseInputs, bridge, progress: bool) -> driveby.C
                             n_passes=method.n_passes, band=tuple(method.band), psd=ci.psd,
                             seed=study.seed, signal=method.signal, n_modes=run.n_modes,
                             approach=run.approach, dt=run.dt,
-                            resolution_hz=method.resolution_hz, progress=progress, **extra)
+                            resolution_hz=method.resolution_hz, progress=progress,
+                            executor=executor, **extra)
 
 
-def run_case(study: Study, ci: CaseInputs, key: str, progress: bool) -> dict:
+def run_case(study: Study, ci: CaseInputs, key: str, progress: bool, executor=None) -> dict:
     """The outcome of one drive-by case: ``pass_speed`` and ``frequency`` per pass and,
     with ``detect``, ``frequency_damaged`` and ``detection_probability`` per decision."""
     method = study.method
     if not method.detect:
-        c = _campaign(study, ci, ci.bridge, progress)
+        c = _campaign(study, ci, ci.bridge, progress, executor)
         return {"pass_speed": c.speeds, "frequency": c.frequency.per_pass,
                 "fingerprint": key}
-    healthy = _campaign(study, ci, ci.intact, progress)
-    damaged = _campaign(study, ci, ci.bridge, progress)
+    healthy = _campaign(study, ci, ci.intact, progress, executor)
+    damaged = _campaign(study, ci, ci.bridge, progress, executor)
     probability = [driveby.detection_probability(healthy.frequency, damaged.frequency,
                                                  n_passes=n, false_alarm=method.false_alarm)
                    for n in method.passes_per_decision]

@@ -261,7 +261,7 @@ def _run_case(study: Study, ci: CaseInputs, pool, workers: int, work: Path,
         return _read_outcome(done)
     run, method = study.run, study.method
     if method.kind == "drive-by":
-        outcome = drive_by.run_case(study, ci, key, progress=not quiet)
+        outcome = drive_by.run_case(study, ci, key, progress=not quiet, executor=pool)
         _write_outcome(done, outcome)
         return outcome
     common = dict(speed=ci.speed, lane_y=ci.lane_y, outputs=ci.outputs, dt=run.dt,

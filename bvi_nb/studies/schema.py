@@ -519,14 +519,15 @@ class Study(_Table):
         linear_only = self.method.kind in ("superposition", "exact", "drive-by")
         if linear_only and self.run.contact != "linear":
             raise ValueError(f"run.contact: method {self.method.kind!r} needs 'linear'")
-        if linear_only and self.run.executor != "none":
+        if self.method.kind in ("superposition", "exact") and self.run.executor != "none":
             raise ValueError(f"run.executor: method {self.method.kind!r} runs in this "
                              f"process: executor must be 'none', got {self.run.executor!r}")
         return self
 
     def _drive_by(self) -> None:
         """The combinations a drive-by campaign refuses (:func:`bvi_nb.driveby.campaign`
-        crosses one test vehicle on its default lane, linear contact, in this process)."""
+        crosses one test vehicle on its default lane, linear contact; its passes run in
+        chunks on the study's executor)."""
         if self.vehicle is None:
             raise ValueError("vehicle: method 'drive-by' crosses one test vehicle; give "
                              "vehicle, not convoy")

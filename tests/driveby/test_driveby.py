@@ -197,6 +197,14 @@ def test_campaign_is_seeded_per_pass_and_detects_a_loss():
     # drawn in one stream, so the first three agree
     assert np.array_equal(first.speeds, h.speeds[:3])
     assert np.array_equal(first.frequency.per_pass, h.frequency.per_pass[:3])
+    # batched like Monte Carlo: the passes in chunks on a pool of processes, bitwise
+    pooled = driveby.campaign(beam(), veh, speeds=(2.0, 6.0), n_passes=6, band=band,
+                              psd=psd, seed=1, n_modes=3, executor="processes",
+                              chunk_size=4)
+    assert np.array_equal(pooled.frequency.per_pass, h.frequency.per_pass)
+    assert pooled.frequency.resolution_hz == h.frequency.resolution_hz
+    with pytest.raises(ValueError, match="chunk_size"):
+        driveby.campaign(beam(), veh, speeds=(2.0, 6.0), n_passes=6, band=band, chunk_size=0)
     smooth = driveby.campaign(beam(), veh, speeds=(2.0, 6.0), n_passes=4, band=band, seed=1,
                               n_modes=3)
     assert smooth.frequency.sd < 0.01  # observed 0.002 Hz: no road, no scatter

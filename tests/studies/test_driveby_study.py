@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from bvi_nb import bridges, cli, driveby, roughness, simulate, studies, vehicles
 from bvi_nb.studies import drive_by
@@ -73,6 +74,10 @@ def test_a_drive_by_study_gives_the_campaigns_passes_and_detection_bitwise(tmp_p
     assert "case-0001" in dry and "6 passes x" in dry and "MiB" in dry
     assert cli.main(["run", str(path), "--quiet"]) == 0
     ds = studies.load_study(tmp_path / "study")
+    # the passes in chunks on a pool of processes: the same dataset
+    assert cli.main(["run", str(path), "--quiet", "--executor", "processes", "--out",
+                     str(tmp_path / "pooled")]) == 0
+    xr.testing.assert_identical(studies.load_study(tmp_path / "pooled"), ds)
     assert ds["frequency"].dims == ("case", "pass") and ds["frequency"].attrs["units"] == "Hz"
     assert ds["pass_speed"].attrs["units"] == "m/s"
     assert ds["detection_probability"].dims == ("case", "decision")
@@ -120,11 +125,11 @@ def test_a_killed_drive_by_run_reuses_the_finished_cases_outcome(tmp_path, monke
     path = write(tmp_path / "killed", DRIVEBY)
     real, calls = drive_by.run_case, []
 
-    def flaky(study, ci, key, progress):
+    def flaky(study, ci, key, progress, executor=None):
         calls.append(ci.case.index)
         if len(calls) == 2:  # the second case
             raise KeyboardInterrupt
-        return real(study, ci, key, progress)
+        return real(study, ci, key, progress, executor)
 
     monkeypatch.setattr(drive_by, "run_case", flaky)
     with pytest.raises(KeyboardInterrupt):
@@ -169,8 +174,6 @@ BAD = [  # (change to DRIVEBY, key path in the message, reason): refused by bvi-
      "leave out lane_y"),
     (("[road]", "[[outputs]]\nquantity = 'displacement'\nx = 10.0\n\n[road]"), "outputs",
      "leave out outputs"),
-    (('executor = "none"', 'executor = "processes"'), "run.executor",
-     "executor must be 'none'"),
     (('executor = "none"', 'executor = "none"\ncontact = "unilateral"'), "run.contact",
      "needs 'linear'"),
     (('executor = "none"', 'executor = "none"\nbackend = "numpy"'), "run.backend",
@@ -181,6 +184,7 @@ BAD = [  # (change to DRIVEBY, key path in the message, reason): refused by bvi-
                'suspension_stiffness = 2.0e4, suspension_damping = 1.5e3, '
                'tyre_stiffness = 2.0e5 }'), None, None),
     (('executor = "none"', 'executor = "none"\ndt = 0.002'), None, None),
+    (('executor = "none"', 'executor = "processes"'), None, None),
     ([('signal = "contact"', 'signal = "residual"'),
       ('executor = "none"', 'executor = "none"\ndt = 0.002')], "run.dt",
      "chooses its own time step"),
