@@ -60,10 +60,12 @@ from matplotlib.ticker import MaxNLocator
 from PIL import Image
 
 from . import fitting, montecarlo, paper, plots, roughness, simulate, sweep
+from .outputs import Output
 from .simulate import march
 from .vehicles import GRAVITY, MovingForce, MovingMass, Oscillator, hs20_truck, two_axle_truck
 
-__all__ = ["Explorer", "PAVEMENT_OPTIONS", "PRESET_VEHICLES", "VEHICLE_OPTIONS", "pavement_psd"]
+__all__ = ["Explorer", "OUTPUT_OPTIONS", "PAVEMENT_OPTIONS", "PRESET_VEHICLES", "VEHICLE_OPTIONS",
+           "pavement_psd"]
 
 #: Pavement choices: (label, key); keys are "smooth", "paper:<name>", "honda:<condition>",
 #: "iso:<class>".
@@ -76,6 +78,10 @@ PAVEMENT_OPTIONS: tuple[tuple[str, str], ...] = (
 #: Vehicle choices.
 VEHICLE_OPTIONS = ("Vehicle I", "Vehicle II", "custom oscillator", "moving force",
                    "moving mass", "HS20 truck", "two-axle truck")
+
+#: Output choices: (label, quantity) -- the deflection at the output nodes, or the bending
+#: moment there (:meth:`Explorer.outputs`).
+OUTPUT_OPTIONS = (("deflection", "displacement"), ("bending moment", "moment"))
 
 #: The preset vehicles whose mass/damping/stiffness fields show (read-only) their own values.
 PRESET_VEHICLES = {"Vehicle I": paper.VEHICLE_I, "Vehicle II": paper.VEHICLE_II}
@@ -194,7 +200,7 @@ class _HistoryFigure:
     STYLES = (("static", dict(color="0.5", lw=0.9)), ("smooth", dict(ls=":", color="C0", lw=1.3)),
               ("rough", dict(ls="-", color="C1", lw=1.2)))
 
-    def __init__(self, labels, dpi: float):
+    def __init__(self, labels, dpi: float, quantity: str = "displacement"):
         fig = Figure(figsize=(12, 3.2), dpi=dpi)
         # fixed margins: a layout engine would triple the drawing time of this live figure
         fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.80, wspace=0.18)
@@ -207,17 +213,20 @@ class _HistoryFigure:
             ax.grid(alpha=0.3)
             for axis in (ax.xaxis, ax.yaxis):  # few ticks: their text is the drawing's cost
                 axis.set_major_locator(MaxNLocator(5))
-        self.axes[0].set_ylabel(r"$w\,/\,\max|w_s|$ [-]")
+        self.axes[0].set_ylabel(r"$w\,/\,\max|w_s|$ [-]" if quantity == "displacement"
+                                else r"$M\,/\,\max|M_s|$ [-]")
+        self.key = (tuple(labels), quantity)
         self.n_outputs, self.legend, self.limits = len(labels), None, [None] * len(labels)
         self.live = _LiveFigure(fig, [line for row in self.lines for line in row])
 
     def show(self, res, rough: str | None) -> bytes:
         """PNG of crossing ``res`` (sample 0 smooth, sample 1 rough labelled ``rough``)."""
         x = res.vehicle_position[:, 0]
-        scale = np.max(np.abs(res.static), axis=0)
+        static, response = res.static_response, res.response
+        scale = np.max(np.abs(static), axis=0)
         for o, (ax, lines) in enumerate(zip(self.axes, self.lines, strict=True)):
-            curves = [res.static[:, o], res.displacement[0, :, o]]
-            curves += [res.displacement[1, :, o]] if rough else []
+            curves = [static[:, o], response[0, :, o]]
+            curves += [response[1, :, o]] if rough else []
             for line, curve in zip(lines, curves, strict=False):
                 line.set_data(x, curve / scale[o])
             lines[2].set_visible(rough is not None)
@@ -288,7 +297,7 @@ class Explorer:
     Attributes
     ----------
     controls : dict of str to ipywidgets.Widget
-        ``pavement, vehicle, mass, damping, stiffness, contact, speed, lane_y, seed,
+        ``pavement, vehicle, mass, damping, stiffness, output, contact, speed, lane_y, seed,
         n_samples, run_monte_carlo, sweep_speeds, sweep_count, sweep_samples, run_sweep,
         run_exact_sweep``.
     vehicle_note : ipywidgets.HTML
@@ -376,6 +385,8 @@ class Explorer:
                                    description="damping [kg/s]", **field),
             "stiffness": W.FloatText(value=self._custom["stiffness"],
                                      description="stiffness [N/m]", **field),
+            "output": W.Dropdown(options=list(OUTPUT_OPTIONS), value="displacement",
+                                 description="output", **field),
             "contact": W.Dropdown(options=[("linear (paper)", "linear"),
                                            ("lift-off", "unilateral")], value="linear",
                                   description="tyre contact", **field),
@@ -437,7 +448,7 @@ class Explorer:
     def _connect(self) -> None:
         """Observers: a crossing control recomputes; the buttons run their tab."""
         c = self.controls
-        for name in ("pavement", "mass", "damping", "stiffness", "contact", "speed",
+        for name in ("pavement", "mass", "damping", "stiffness", "output", "contact", "speed",
                      "lane_y", "seed"):
             c[name].observe(self._on_change, names="value")
         c["vehicle"].observe(self._on_vehicle, names="value")
@@ -453,7 +464,8 @@ class Explorer:
                    f"({self.n_modes} modes"
                    + (" with the static correction)" if self.static_correction else ")")),
             c["pavement"], c["vehicle"], c["mass"], c["damping"], c["stiffness"],
-            self.vehicle_note, c["contact"], c["speed"], c["lane_y"], c["seed"], self.message,
+            self.vehicle_note, c["output"], c["contact"], c["speed"], c["lane_y"], c["seed"],
+            self.message,
         ], layout=W.Layout(min_width="340px"))
         crossing_tab = W.VBox([self.daf_text, self.timing_text, self.history_out,
                                self.deck_out])
@@ -521,6 +533,7 @@ class Explorer:
             "mass": float(c["mass"].value),
             "damping": float(c["damping"].value),
             "stiffness": float(c["stiffness"].value),
+            "output": c["output"].value,
             "contact": c["contact"].value,
             "speed": float(c["speed"].value),
             "lane_y": None if self.bridge.kind == "beam" else float(c["lane_y"].value),
@@ -551,6 +564,27 @@ class Explorer:
         if name == "two-axle truck":
             return two_axle_truck()
         raise ValueError(f"unknown vehicle {name!r}")
+
+    def outputs(self, state: dict | None = None) -> dict:
+        """Where the crossing and the Monte Carlo record, as their keywords: the deflection
+        at the output nodes (``nodes=``), or the bending moment [N m] there (``outputs=``:
+        the beam's, or on a deck the girder's nearest each node)."""
+        s = self.state() if state is None else state
+        if s.get("output", "displacement") == "displacement":
+            return {"nodes": self.nodes}
+        chosen = []
+        for k in self.nodes:
+            x, y = self.bridge.node_xy(k)
+            if self.bridge.kind == "beam":
+                chosen.append(Output("moment", x=float(x)))
+                continue
+            if not self.bridge.girder_lines:
+                raise ValueError("a girder moment needs a deck with girders: this one has "
+                                 "none (choose output = deflection)")
+            ys = np.asarray(self.bridge.y_nodes)[list(self.bridge.girder_lines)]
+            line = self.bridge.girder_lines[int(np.argmin(np.abs(ys - y)))]
+            chosen.append(Output("moment", line=int(line) + 1, x=float(x)))
+        return {"outputs": chosen}
 
     def psd(self, state: dict | None = None):
         """Roughness PSD of the chosen pavement (``None`` = smooth)."""
@@ -622,8 +656,8 @@ class Explorer:
         psd = self.psd(s)
         self.bridge.check_lane(0.0 if s["lane_y"] is None else s["lane_y"])
         kwargs = dict(speed=s["speed"], lane_y=s["lane_y"], n_modes=self.n_modes,
-                      nodes=self.nodes, contact=s.get("contact", "linear"),
-                      backend=self.backend, static_correction=self.static_correction)
+                      contact=s.get("contact", "linear"), backend=self.backend,
+                      static_correction=self.static_correction, **self.outputs(s))
         if psd is None:
             res = simulate.crossing(self.bridge, veh, **kwargs)
             return res, res.daf()[0], res.daf()[0]
@@ -663,8 +697,8 @@ class Explorer:
         return True
 
     def _daf_line(self, s: dict) -> str:
-        names = [label.replace("node ", "") for label in self.last_crossing.output_labels]
-        head = "DAF at node " + " / ".join(names)
+        what = "DAF" if s.get("output", "displacement") == "displacement" else "moment DAF"
+        head = f"{what} at node " + " / ".join(str(k) for k in self.nodes)
         smooth = " / ".join(f"{d:.3f}" for d in self.last_smooth_daf)
         line = f"<b>{head}</b>: smooth {smooth}"
         if s["pavement"] != "smooth":
@@ -676,8 +710,10 @@ class Explorer:
         """Redraw the crossing tab: new data on the kept figures (:class:`_LiveFigure`)."""
         res = self.last_crossing
         self.daf_text.value = self._daf_line(s)
-        if self._histories is None or self._histories.n_outputs != len(res.output_labels):
-            self._histories = _HistoryFigure(res.output_labels, self.dpi)
+        quantity = s.get("output", "displacement")
+        if self._histories is None or self._histories.key != (tuple(res.output_labels),
+                                                               quantity):
+            self._histories = _HistoryFigure(res.output_labels, self.dpi, quantity)
             self.figures["histories"] = self._histories.live.fig
         rough = f"{_label_of(s['pavement'])}, sample #0" if res.n_samples > 1 else None
         before = self._histories.live.full_draws
@@ -718,7 +754,7 @@ class Explorer:
         s = self.state() if state is None else state
         n = s["n_samples"]
         return dict(n_samples=n, seed=s["seed"], speed=s["speed"], lane_y=s["lane_y"],
-                    nodes=self.nodes, n_modes=self.n_modes, dx=self.dx,
+                    **self.outputs(s), n_modes=self.n_modes, dx=self.dx,
                     contact=s.get("contact", "linear"), backend=self.backend,
                     static_correction=self.static_correction,
                     # about 10 progress steps; results do not depend on the chunk size

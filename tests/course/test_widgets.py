@@ -271,3 +271,28 @@ def test_the_static_correction_gives_the_full_models_daf(bridge):
     # 0.9928) and overshoots near the ends (1.0043)
     assert bare.last_daf[1] < 0.995 and bare.last_daf[0] > 1.002
     assert "static correction" in explorer.widget.children[0].children[0].value
+
+
+def test_the_bending_moment_output_is_the_girders_on_every_tab(idle, bridge):
+    """output = bending moment: the moment of the girder under each output node (line 3 of
+    the paper's deck), in the crossing tab and the Monte Carlo button, as montecarlo.run
+    gives it with those outputs; the histories are drawn on M / max|M_s|."""
+    from bvi_nb.outputs import Output
+
+    explorer, c = idle, idle.controls
+    explorer.set(output="moment", pavement="paper:normal", vehicle="Vehicle II", n_samples=6)
+    moments = [Output("moment", line=3, x=bridge.node_xy(k)[0]) for k in paper.OUTPUT_NODES]
+    assert explorer.outputs() == {"outputs": moments}
+    assert explorer.last_crossing.output_labels[0].startswith("moment line 3")
+    assert "moment DAF at node 10 / 38 / 59" in explorer.daf_text.value
+    assert "M" in explorer.figures["histories"].axes[0].get_ylabel()
+    c["run_monte_carlo"].click()
+    direct = montecarlo.run(bridge, paper.VEHICLE_II, paper.pavement("normal"), n_samples=6,
+                            seed=paper.SEED, speed=paper.SPEED, lane_y=c["lane_y"].value,
+                            outputs=moments, n_modes=40, static_correction=True,
+                            progress=False)
+    np.testing.assert_array_equal(explorer.last_monte_carlo.daf, direct.daf)
+    np.testing.assert_allclose(direct.daf[0], explorer.last_daf, rtol=1e-12)
+    # and back: the deflection at the nodes, as before
+    explorer.set(output="displacement")
+    assert explorer.last_crossing.output_labels == ("node 10", "node 38", "node 59")
