@@ -92,3 +92,16 @@ def test_any_range_of_samples_gives_the_same_samples(beam):
         return np.concatenate([d for _, d, _ in parts])
 
     np.testing.assert_array_equal(run(5, 70), run(0, 80)[5:75])
+
+
+def test_superposition_reproduces_the_march_for_load_effects(beam):
+    """Moment, shear and a reaction (with its inertia term), 6 modes under the static
+    correction: the superposed samples are the march's (observed 2.2e-13 of the peak)."""
+    from bvi_nb.outputs import Output
+
+    outputs = [Output("moment", x=10.0), Output("shear", x=5.0),
+               Output("reaction", support=0)]
+    march, superposed = both(beam, VEHICLE, roughness.HondaPSD(a=2e-6, f_max=1.5),
+                             speed=12.0, n_modes=6, outputs=outputs, n_samples=6, seed=2)
+    assert march.inputs["outputs"] == superposed.inputs["outputs"]
+    assert_same_samples(march, superposed)

@@ -230,3 +230,28 @@ def test_load_effects_the_bridge_cannot_give_are_refused(output, match):
         bridge = bridges.beam(L, EI, MASS, 10)
     with pytest.raises(ValueError, match=match):
         simulate.crossing(bridge, MovingForce(P), speed=10.0, outputs=[output], n_modes=4)
+
+
+def test_cross_beam_moments_sag_under_the_load_and_mirror_with_it():
+    """The paper deck's midspan diaphragm (cross_beam = its 1-based x line): a unit load
+    over its middle sags it there (observed +0.543 m) and hogs it slightly over the
+    girders at 1.6 m from each edge (-0.013 m), symmetrically; a lane mirrored about the
+    deck's centre line mirrors the moments (observed 1e-13 of the peak). Slopes of the
+    wrong sign in the member's dofs would break both."""
+    from bvi_nb import paper
+
+    deck = paper.bridge()
+    line, width = deck.cross_beam_lines[0] + 1, deck.width
+    at = [Output("moment", cross_beam=line, y=y) for y in (width / 2, 1.6002, width - 1.6002)]
+    x = np.linspace(0.0, deck.length, 201)
+    centre = simulate.influence_line(deck, at, x, lane_y=width / 2)
+    peak = np.argmax(np.abs(centre[:, 0]))
+    assert centre[peak, 0] > 0 and x[peak] == pytest.approx(deck.x_nodes[line - 1])
+    assert centre[peak, 1] < 0
+    scale = np.abs(centre).max()
+    np.testing.assert_allclose(centre[:, 1], centre[:, 2], rtol=0, atol=1e-12 * scale)
+    left = simulate.influence_line(deck, at, x, lane_y=2.0)
+    right = simulate.influence_line(deck, at, x, lane_y=width - 2.0)
+    np.testing.assert_allclose(left[:, 1], right[:, 2], rtol=0, atol=1e-12 * scale)
+    with pytest.raises(ValueError, match="no cross-beam on mesh line 1"):
+        simulate.influence_line(deck, Output("moment", cross_beam=1, y=1.0), x, lane_y=2.0)
