@@ -97,15 +97,14 @@ def test_moving_force_moment_and_its_daf_against_frybas_series(beam20, alpha):
     res = simulate.crossing(beam20, MovingForce(P), speed=v, dt=dt,
                             outputs=[Output("moment", x=L / 2)])
     on = res.t <= L / v * (1 + 1e-12)
-    x = res.vehicle_position[on, 0]
     ref = _fryba_moment(L / 2, res.t[on], v)
-    at_node = np.isclose(x / (L / 20), np.round(x / (L / 20)), atol=1e-6)
-    # observed up to 4.2e-3 of PL/4 at the steps the force is on a node (mesh and step);
-    # elsewhere the element's fixed-end moment adds up to (16/27) h / L of it
-    assert np.abs(res.response[0, on, 0] - ref)[at_node].max() < 1.3e-2 * P * L / 4
+    # observed up to 6.3e-3 of PL/4 over the whole crossing (4.2e-3 at the steps the force
+    # is on a node): the mesh's and the step's, the force inside an element included (the
+    # element's fixed-fixed moment under it, in_element_lines)
+    assert np.abs(res.response[0, on, 0] - ref).max() < 2e-2 * P * L / 4
     daf, daf_ref = res.daf()[0, 0], ref.max() / (P * L / 4)
-    # observed up to 0.8 % (the element's interpolation near the peak, 20 elements)
-    assert abs(daf / daf_ref - 1) < 2.5e-2
+    # observed up to 0.33 % (alpha = 0.2; 20 elements)
+    assert abs(daf / daf_ref - 1) < 1e-2
 
 
 def test_the_static_correction_converges_in_a_few_modes_where_plain_modes_do_not(beam20):
