@@ -178,6 +178,8 @@ def _code(code: object) -> DesignCode:
 
 
 def _limit_state(spec: DesignCode, limit_state: object) -> str:
+    if limit_state == "strength" and spec.limit_states == ("fatigue",):
+        return "fatigue"  # the default, for a code that is a fatigue factor by name
     if not isinstance(limit_state, str) or limit_state not in spec.limit_states:
         hint = (" (the EN 1991-2 factor is a fatigue factor: pass limit_state='fatigue')"
                 if spec.name == "en1991-2-fatigue" else "")
@@ -286,7 +288,8 @@ def dynamic_allowance(code: str, *, frequency: float | None = None,
       :math:`\mu = 0.05` for f < 1.5 Hz, :math:`0.1767\ln f - 0.0157` for
       1.5 <= f <= 14 Hz, 0.45 for f > 14 Hz. The code's bands do not meet exactly: at
       1.5 Hz the formula gives 0.0559 (0.006 above 0.05), at 14 Hz 0.4506.
-    * ``"en1991-2-fatigue"`` (``limit_state="fatigue"``) -- :math:`\varphi_{fat}` = 1.2
+    * ``"en1991-2-fatigue"`` (a fatigue factor by name: ``limit_state`` may stay at its
+      default or be ``"fatigue"``) -- :math:`\varphi_{fat}` = 1.2
       for good and 1.4 for medium pavement roughness (``roughness``), the damage
       equivalent impact factor of (EN)V 1991-3 Annex B as quoted in EN 1992-2 Annex
       NN.2.1(101), times :math:`\Delta\varphi_{fat}` of EN 1991-2 4.6.1(6)

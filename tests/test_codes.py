@@ -190,8 +190,11 @@ def test_en1991_2_refusals():
         dynamic_allowance("en1991-2-fatigue", limit_state="fatigue")
     with pytest.raises(ValueError, match="roughness"):
         dynamic_allowance("en1991-2-fatigue", roughness="poor", limit_state="fatigue")
-    with pytest.raises(ValueError, match="limit_state"):  # the default 'strength'
-        dynamic_allowance("en1991-2-fatigue", roughness="good")
+    # the default limit state is the code's only one, fatigue
+    assert dynamic_allowance("en1991-2-fatigue", roughness="good") == dynamic_allowance(
+        "en1991-2-fatigue", roughness="good", limit_state="fatigue")
+    with pytest.raises(ValueError, match="limit_state"):
+        dynamic_allowance("en1991-2-fatigue", roughness="good", limit_state="deck-joints")
     with pytest.raises(ValueError, match="distance_to_joint"):
         dynamic_allowance("en1991-2-fatigue", roughness="good", limit_state="fatigue",
                           distance_to_joint=-1.0)
