@@ -111,6 +111,20 @@ def test_the_paper_study_file_gives_bvi_nb_papers_table1(tmp_path):
         assert row["output"] == f"node {theirs['node']}"
         for column in columns:
             assert f"{float(row[column]):.4f}" == theirs[column], column
+    # and load_effects.csv: the midspan girder moment of one case, run on its own
+    from bvi_nb.outputs import Output
+
+    with (tmp_path / "paper" / "load_effects.csv").open() as handle:
+        effects = {(r["pavement"], r["vehicle"], r["node"]): r for r in csv.DictReader(handle)}
+    bridge = paper.bridge()
+    x38 = bridge.node_xy(38)[0]
+    alone = paper_study.run_case("normal", "II", n_samples=6, progress=False,
+                                 outputs=[Output("moment", line=3, x=x38),
+                                          Output("displacement", node=38)])
+    row = effects[("normal", "II", "38")]
+    assert float(row["section_x_m"]) == pytest.approx(x38, abs=1e-9)
+    assert float(row["daf_moment"]) == pytest.approx(alone.daf[:, 0].mean(), rel=1e-5)
+    assert float(row["daf_deflection"]) == pytest.approx(alone.daf[:, 1].mean(), rel=1e-5)
 
 
 def test_the_measured_profile_example_runs(tmp_path):
