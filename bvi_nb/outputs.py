@@ -402,7 +402,7 @@ def _node_numbers(nodes) -> list[int]:
     values = [nodes] if np.ndim(nodes) == 0 else list(np.asarray(nodes, dtype=object))
     if not values:
         raise ValueError("nodes is empty: give node numbers, or None for the default output")
-    return [validation.count("node number", k) for k in values]
+    return [validation.count("nodes: node number", k) for k in values]
 
 
 def _points(points) -> list[tuple[float, float]]:
@@ -418,7 +418,7 @@ def _points(points) -> list[tuple[float, float]]:
         coords = [point] if np.ndim(point) == 0 else list(np.asarray(point, dtype=object))
         if not 1 <= len(coords) <= 2:
             raise ValueError(f"each output point must be (x, y) in m, got {point!r}")
-        coords = [validation.real("output point coordinate", c, "m") for c in coords]
+        coords = [validation.real("points: output point coordinate", c, "m") for c in coords]
         out.append((coords[0], coords[1] if len(coords) == 2 else 0.0))
     return out
 

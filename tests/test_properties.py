@@ -348,8 +348,7 @@ def test_iso_psd_accepts_or_names_the_parameter(arguments):
         kwargs["f_max"], corrupt = band, "f_max"
     else:
         kwargs["f_min"], kwargs["f_max"] = band[0], band[0] * band[1]
-    psd = _call(roughness.ISO8608PSD, kwargs, corrupt, reasons=PSD_REASONS,
-                labels=dict(gd0="Gd(n0)"))
+    psd = _call(roughness.ISO8608PSD, kwargs, corrupt, reasons=PSD_REASONS)
     if psd is not None:
         with localcontext() as ctx:
             ctx.prec = 60

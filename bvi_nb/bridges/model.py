@@ -595,7 +595,7 @@ class Bridge:
 
     # ------------------------------------------------------------------ nodes
     def _node_index(self, k: int) -> int:
-        return validation.count("node number", k, 1, self.n_nodes) - 1
+        return validation.count("k: node number", k, 1, self.n_nodes) - 1
 
     def node_xy(self, k: int) -> tuple[float, float]:
         """Position ``(x, y)`` [m] of paper-style 1-based node ``k``."""

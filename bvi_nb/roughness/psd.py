@@ -341,7 +341,7 @@ class ISO8608PSD(_PowerLawPSD):
     f_max: float = DEFAULT_F_MAX
 
     def __post_init__(self) -> None:
-        validation.positive("Gd(n0)", self.gd0, "m^3/cycle")
+        validation.positive("gd0", self.gd0, "m^3/cycle")
         validation.positive("waviness", self.waviness)
         validation.positive("n0", self.n0, "cycle/m")
         _check_band(self.f_min, self.f_max)
@@ -364,7 +364,7 @@ def iso_class_of(gd0: float) -> str:
     Bands are half-open ``[lower, upper)``; values below class A's lower limit
     (8e-6 m^3) are reported as ``"A"``.
     """
-    validation.positive("Gd(n0)", gd0, "m^3/cycle")
+    validation.positive("gd0", gd0, "m^3/cycle")
     for cls, (_, upper) in ISO8608_BANDS.items():
         if gd0 < upper:
             return cls

@@ -177,7 +177,7 @@ def test_bad_sections_and_points():
         deck.contact_matrix([20.5], [1.0])
     with pytest.raises(ValueError, match="off the deck"):
         deck.check_lane(-0.2)
-    with pytest.raises(ValueError, match="node number must be"):
+    with pytest.raises(ValueError, match="^k: node number must be"):
         deck.node_xy(0)
     with pytest.raises(ValueError, match="n must be an integer >= 1"):
         deck.frequencies(0)

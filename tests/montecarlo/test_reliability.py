@@ -83,12 +83,12 @@ def test_the_paper_default_dt_passes_the_bridge_rule():
     (lambda b: crossing(b, MovingForce(1e5), speed=10.0, lane_y=True), "lane_y"),
     (lambda b: crossing(b, [(MovingForce(1e5), True, 0.0)], speed=10.0), "lane_y"),
     (lambda b: crossing(b, MovingForce(1e5), speed=10.0, points=[(True, 0.0)]),
-     "output point coordinate"),
+     "points: output point coordinate"),
     (lambda b: bridges.beam(True, EI, MU, 10), "length"),
     (lambda b: bridges.beam(L, EI, True, 10), "mass_per_length"),
     (lambda b: roughness.HondaPSD(a=True), "roughness coefficient a"),
     (lambda b: roughness.HondaPSD(a=1e-6, b=True), "exponent b"),
-    (lambda b: roughness.ISO8608PSD(gd0=True), r"Gd\(n0\)"),
+    (lambda b: roughness.ISO8608PSD(gd0=True), "gd0"),
     (lambda b: MovingForce(weight=True), "weight"),
     (lambda b: MovingMass(mass=True), "mass"),
     (lambda b: Oscillator(mass=1e4, damping=True, stiffness=1e6), "damping"),
@@ -107,7 +107,7 @@ def test_booleans_are_not_numbers(beam, make, name):
 
 @pytest.mark.parametrize("make, match", [
     (lambda b: crossing(b, MovingForce(1e5), speed=10.0, n_modes=2.5), "n_modes must be an"),
-    (lambda b: crossing(b, MovingForce(1e5), speed=10.0, nodes=[2.5]), "node number must be"),
+    (lambda b: crossing(b, MovingForce(1e5), speed=10.0, nodes=[2.5]), "^nodes: node number must"),
     (lambda b: crossing(b, MovingForce(1e5), speed=10.0, nodes=[]), "nodes is empty"),
     (lambda b: fitting.fit_double_lognormal(np.linspace(1, 2, 20), max_iter=2.5),
      "max_iter must be an integer"),

@@ -51,7 +51,7 @@ def test_honda_presets_map_onto_iso_classes():
         (lambda: rg.HondaPSD(a=-1e-6), "roughness coefficient a must be > 0"),
         (lambda: rg.HondaPSD(a=1e-6, f_min=3.0, f_max=1.0), "need f_min < f_max"),
         (lambda: rg.HondaPSD(a=1e-6, f_min=0.0), "f_min must be > 0"),
-        (lambda: rg.ISO8608PSD(gd0=0.0), r"Gd\(n0\) must be > 0"),
+        (lambda: rg.ISO8608PSD(gd0=0.0), "gd0 must be > 0"),
         (lambda: rg.honda("excellent"), "unknown pavement condition"),
         (lambda: rg.iso8608("Z"), "unknown ISO 8608 class"),
         (lambda: rg.sample(rg.honda("good"), length=-1, dx=0.05, n_samples=2, seed=0),
@@ -279,7 +279,7 @@ def test_iso_class_table_and_bands():
         assert upper == pytest.approx(lower)  # adjacent bands touch
     assert bands[-1][1] == np.inf
     for bad in (0.0, -1e-6, np.nan):
-        with pytest.raises(ValueError, match=r"^Gd\(n0\) must be (> 0|finite)"):
+        with pytest.raises(ValueError, match="^gd0 must be (> 0|finite)"):
             rg.iso_class_of(bad)
 
 

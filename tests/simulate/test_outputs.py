@@ -103,7 +103,7 @@ def test_bad_outputs_are_refused(make, match):
 
 
 @pytest.mark.parametrize(("kwargs", "match"), [
-    (dict(nodes=[2.5]), "node number"),
+    (dict(nodes=[2.5]), "^nodes: node number"),
     (dict(nodes=[1]), "constrained"),
     (dict(points=[(5.0, 0.0, 1.0)]), "output point"),
     (dict(points=[]), "points is empty"),
