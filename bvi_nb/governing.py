@@ -299,8 +299,7 @@ def governing_rear_spacing(bridge: Bridge, output: Output, *, lane_y: float | No
         ``(spacing, value)``: the spacing [m] and the extreme static value (N m for a
         moment, N for a shear or reaction, m for a displacement).
     """
-    if not isinstance(bridge, Bridge):
-        raise ValueError(f"bridge must be a bvi_nb.bridges.Bridge, got {type(bridge).__name__}")
+    validation.bridge("bridge", bridge)
     if not isinstance(output, Output):
         raise ValueError(f"output must be a bvi_nb.outputs.Output, got "
                          f"{type(output).__name__}")

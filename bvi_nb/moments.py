@@ -395,6 +395,7 @@ def response_statistics(
     ResponseStatistics
         Cost: ``n_marches = 2 n_f`` single-sample marches (``4 n_f`` with two tracks).
     """
+    validation.bridge("bridge", bridge)
     opts = crossing_options(options, speed=speed, lane_y=lane_y, dt=dt, n_modes=n_modes,
                             nodes=nodes, points=points, outputs=outputs, approach=approach,
                             contact=contact, static_correction=static_correction)

@@ -258,11 +258,12 @@ def speed_sweep(
     -------
     SpeedSweep
     """
+    validation.bridge("bridge", bridge)
     _check_callback(callback)
     speeds = _speeds(speeds)
-    if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples < 0:
-        raise ValueError(f"n_samples must be an integer >= 0, got {n_samples}")
-    n_samples = int(n_samples) if psd is not None else 0
+    n_samples = validation.count("n_samples", n_samples, minimum=0)
+    n_samples = n_samples if psd is not None else 0
+    lane_y = _lane(lane_y)
     if n_modes is not None:
         n_modes = min(validation.count("n_modes", n_modes), bridge.n_dof)
 
@@ -363,6 +364,11 @@ def _speeds(speeds) -> np.ndarray:
     return values
 
 
+def _lane(lane_y) -> float | None:
+    """``lane_y`` [m] checked before it reaches :func:`~bvi_nb.simulate.default_dt`."""
+    return None if lane_y is None else validation.real("lane_y", lane_y, "m")
+
+
 def exact_sd_sweep(bridge, vehicle, psd, speeds: Sequence[float], *,
                    n_modes: int | None = 40, nodes: Sequence[int] | None = None,
                    lane_y: float | None = None, dx: float = 0.05, rtol: float = 1e-3,
@@ -375,8 +381,10 @@ def exact_sd_sweep(bridge, vehicle, psd, speeds: Sequence[float], *,
     and ``rtol`` as for ``response_statistics``; ``callback(done, total)`` after each speed;
     ``static_correction`` as for :func:`speed_sweep`.
     """
+    validation.bridge("bridge", bridge)
     _check_callback(callback)
     speeds = _speeds(speeds)
+    lane_y = _lane(lane_y)
     if n_modes is not None:
         n_modes = min(validation.count("n_modes", n_modes), bridge.n_dof)
     peak, ratio, smooth, marches, labels = [], [], [], [], ()
@@ -420,8 +428,8 @@ def fryba_daf(alpha, *, n_times: int = 2001, n_terms: int = 200) -> np.ndarray:
     ndarray
         The DAF per ``alpha``, same shape as ``alpha``.
     """
-    alpha = np.asarray(alpha, dtype=float)
-    if alpha.size == 0 or not np.all(np.isfinite(alpha)) or np.any(alpha <= 0):
+    alpha = validation.array("alpha", alpha, finite=True)
+    if alpha.size == 0 or np.any(alpha <= 0):
         raise ValueError(f"alpha must be finite and > 0, got {alpha}")
     n_times = validation.count("n_times", n_times, minimum=2)
     n_terms = validation.count("n_terms", n_terms)

@@ -18,6 +18,7 @@ form ``"speed must be a real number in m/s, got True (bool)"``.
 * :func:`spd_matrix` -- a symmetric positive definite matrix of a given shape.
 * :func:`one_of`, :func:`boolean`, :func:`seed`, :func:`file_path` -- a choice among names,
   ``True``/``False``, a random seed, a file name.
+* :func:`bridge` -- a :class:`bvi_nb.bridges.Bridge` (a ``TypeError`` otherwise).
 * :func:`check_memory` -- refuse an allocation estimated to exceed the memory limit.
 
 Every message names the argument, the value it got and what is allowed, e.g.
@@ -45,8 +46,8 @@ import numpy as np
 
 __all__ = ["real", "positive", "non_negative", "count", "interval", "probability", "reals",
            "integers", "array", "function_values", "spd_matrix", "one_of", "boolean", "seed",
-           "file_path", "check_memory", "memory_limit", "format_bytes", "MEMORY_LIMIT_BYTES",
-           "MEMORY_LIMIT_ENV"]
+           "file_path", "bridge", "check_memory", "memory_limit", "format_bytes",
+           "MEMORY_LIMIT_BYTES", "MEMORY_LIMIT_ENV", "BRIDGE_CLASS"]
 
 GIB = 1024**3
 #: Name of the environment variable overriding :data:`MEMORY_LIMIT_BYTES`.
@@ -380,4 +381,25 @@ def file_path(name: str, value: object) -> os.PathLike | str:
     if not isinstance(value, str | os.PathLike) or (isinstance(value, str) and not value):
         raise ValueError(f"{name} must be a file name (str or os.PathLike), got "
                          f"{_describe(value)}")
+    return value
+
+
+#: Where :class:`bvi_nb.bridges.Bridge` is defined, for :func:`bridge`.
+BRIDGE_CLASS = ("bvi_nb.bridges.model", "Bridge")
+
+
+def bridge(name: str, value: object):
+    """``value`` if it is a :class:`bvi_nb.bridges.Bridge` (or a subclass); a ``TypeError``
+    naming ``name`` otherwise, e.g. ``"bridge must be a bvi_nb.bridges.Bridge, got None
+    (NoneType)"``.
+
+    Call it before any attribute of the bridge is read, so ``None``, a string or a number
+    fails here rather than with an ``AttributeError`` deep inside. This module sits below
+    :mod:`bvi_nb.bridges` (which imports it), so it cannot import the class; it looks for
+    the class by its module and name (:data:`BRIDGE_CLASS`) in the value's method
+    resolution order, which is the test ``isinstance`` makes.
+    """
+    module, cls = BRIDGE_CLASS
+    if not any(c.__module__ == module and c.__qualname__ == cls for c in type(value).__mro__):
+        raise TypeError(f"{name} must be a bvi_nb.bridges.Bridge, got {_describe(value)}")
     return value

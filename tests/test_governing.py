@@ -176,7 +176,6 @@ def test_slab_girder_lane_and_track():
 
 
 @pytest.mark.parametrize(("call", "match"), [
-    (lambda b: governing_rear_spacing(None, Output("moment", x=5.0)), "bridge must be"),
     (lambda b: governing_rear_spacing(b, "moment"), "output must be"),
     (lambda b: governing_rear_spacing(b, Output("velocity", x=5.0)), "static influence"),
     (lambda b: governing_rear_spacing(b, Output("moment", x=5.0), spacings=[4.0]),
@@ -207,6 +206,11 @@ def test_slab_girder_lane_and_track():
 def test_arguments_are_refused_by_name(call, match):
     with pytest.raises(ValueError, match=match):
         call(_beam(10.0, 10))
+
+
+def test_a_bridge_that_is_not_one_is_a_type_error_naming_bridge():
+    with pytest.raises(TypeError, match="^bridge must be a bvi_nb.bridges.Bridge, got None"):
+        governing_rear_spacing(None, Output("moment", x=5.0))
 
 
 def test_lane_off_a_deck_is_refused_with_the_wheel_line():

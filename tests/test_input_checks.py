@@ -104,7 +104,7 @@ def test_an_orthotropic_rigidity_is_accepted_as_given():
 
 @pytest.mark.parametrize("k", [np.nan, None, "3", 2.5, 0, 8, True])
 def test_node_xy_names_the_node_number(k):
-    with pytest.raises(ValueError, match="^node number must be an integer"):
+    with pytest.raises(ValueError, match="^k: node number must be an integer"):
         bridges.beam(**BEAM).node_xy(k)
 
 
@@ -462,7 +462,6 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
 
 
 @pytest.mark.parametrize("make, match", [
-    (lambda: bridges.classify_mode(None, 0), "^model must be a bvi_nb.bridges.Bridge"),
     (lambda: bridges.classify_mode(bridges.beam(**BEAM), 0.5), "^index must be an integer"),
     (lambda: bridges.classify_mode(bridges.beam(**BEAM), 12), "^index must be an integer "
                                                               "between 0 and 11"),
@@ -476,7 +475,7 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
     (lambda: PSD(1j), "^f must be an array of real numbers in cycle/m"),
     (lambda: PSD.circular({}), "^omega must be an array"),
     (lambda: PSD.gd0(0.0), "^n0 must be > 0"),
-    (lambda: roughness.iso_class_of(None), r"^Gd\(n0\) must be a real number"),
+    (lambda: roughness.iso_class_of(None), "^gd0 must be a real number"),
     (lambda: roughness.sample_tracks(PSD, track=1.8, start=0.5, **TRACKS), "^start must be"),
     (lambda: fitting.tied_models(None), "^comparison must be a FitComparison"),
     (lambda: fractiles.daf_fractiles(_dafs(), output_labels=3), "^output_labels must be a seq"),
@@ -484,7 +483,6 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
                                                "needs at least 10 samples; daf has 5"),
     (lambda: paper.deck(refinement=np.inf), "^refinement must be an integer"),
     (lambda: paper.deck(diaphragm=None), "^diaphragm must be a BeamSection"),
-    (lambda: paper.with_damping(None), "^model must be a bvi_nb.bridges.Bridge"),
     (lambda: paper.bridge(damping=np.nan), r"^damping, a second frequency f2 \[Hz\], must exceed"),
     (lambda: paper.bridge(damping=2.5), r"^damping, a second frequency f2 \[Hz\], must exceed "
                                         r"the first 3.45 Hz"),
@@ -492,6 +490,17 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
 def test_more_public_calls_name_their_arguments(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+@pytest.mark.parametrize("call", [
+    lambda m: bridges.classify_mode(m, 0),
+    lambda m: paper.with_damping(m),
+    lambda m: bridges.rayleigh_at_modes(m, (0.02, 0.02), (1, 2)),
+])
+@pytest.mark.parametrize("value", [None, "x", np.nan, -1])
+def test_a_model_that_is_not_a_bridge_is_a_type_error_naming_model(call, value):
+    with pytest.raises(TypeError, match="^model must be a bvi_nb.bridges.Bridge, got "):
+        call(value)
 
 
 def test_save_names_path_and_overwrite(tmp_path):
@@ -536,3 +545,94 @@ def test_a_sweep_refuses_a_callback_that_cannot_be_called_before_any_work(name):
     with pytest.raises(ValueError, match="^callback must be None or a callable"):
         getattr(sweep, name)(bridges.beam(**BEAM), vehicles.MovingForce(1e5),
                              roughness.honda("good"), [10.0], callback=5, **keywords)
+
+
+# ----------------------------------------------------------------- a bridge at every entry point
+
+
+def _entry_points():
+    from bvi_nb import moments, simulate, sweep, vehicles
+
+    car, psd = vehicles.Oscillator(1e4, 1e4, 1e6), roughness.honda("good")
+    return {
+        "crossing": lambda b: simulate.crossing(b, car, speed=20.0),
+        "montecarlo.run": lambda b: montecarlo.run(b, car, psd, n_samples=2, seed=0,
+                                                   speed=20.0),
+        "response_statistics": lambda b: moments.response_statistics(b, car, psd, speed=20.0),
+        "speed_sweep": lambda b: sweep.speed_sweep(b, car, psd, [20.0], n_samples=2, seed=0),
+        "exact_sd_sweep": lambda b: sweep.exact_sd_sweep(b, car, psd, [20.0]),
+    }
+
+
+@pytest.mark.parametrize("entry", list(_entry_points()))
+@pytest.mark.parametrize("value", [None, "x", np.nan, -1])
+def test_every_entry_point_names_a_bridge_that_is_not_one(entry, value):
+    with pytest.raises(TypeError, match="^bridge must be a bvi_nb.bridges.Bridge, got "):
+        _entry_points()[entry](value)
+
+
+def test_the_bridge_check_knows_where_the_class_lives():
+    """:func:`validation.bridge` finds the class by name (it cannot import it): the name
+    must be the class's, and a subclass passes as ``isinstance`` would let it."""
+    assert validation.BRIDGE_CLASS == (bridges.Bridge.__module__, bridges.Bridge.__qualname__)
+    beam = bridges.beam(**BEAM)
+    assert validation.bridge("bridge", beam) is beam
+
+    class Mine(bridges.Bridge):
+        pass
+
+    mine = object.__new__(Mine)
+    assert validation.bridge("bridge", mine) is mine
+
+
+# ----------------------------------------------------------------- the sweeps' own arguments
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(n_samples="x"), "^n_samples must be an integer, got 'x'"),
+    (dict(n_samples=np.nan), "^n_samples must be an integer, got nan"),
+    (dict(n_samples=2.5), "^n_samples must be an integer, got 2.5"),
+    (dict(n_samples=-1), "^n_samples must be an integer >= 0, got -1"),
+    (dict(lane_y="x"), "^lane_y must be a real number in m, got 'x'"),
+    (dict(lane_y=np.nan), "^lane_y must be finite"),
+    (dict(n_modes=2.7), "^n_modes must be an integer, got 2.7"),
+])
+def test_speed_sweep_names_its_arguments_before_any_work(kwargs, match):
+    from bvi_nb import sweep, vehicles
+
+    args = dict(n_samples=2, seed=0) | kwargs
+    with pytest.raises(ValueError, match=match):
+        sweep.speed_sweep(bridges.beam(**BEAM), vehicles.MovingForce(1e5),
+                          roughness.honda("good"), [10.0], **args)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(lane_y="x"), "^lane_y must be a real number in m, got 'x'"),
+    (dict(n_modes=2.7), "^n_modes must be an integer, got 2.7"),
+    (dict(n_modes=3, nodes=[5.7]), "^nodes: node number must be an integer, got 5.7"),
+])
+def test_exact_sd_sweep_names_its_arguments_before_any_work(kwargs, match):
+    from bvi_nb import sweep, vehicles
+
+    with pytest.raises(ValueError, match=match):
+        sweep.exact_sd_sweep(bridges.beam(**BEAM), vehicles.MovingForce(1e5),
+                             roughness.honda("good"), [10.0], **kwargs)
+
+
+def test_speed_sweep_accepts_integral_counts_and_numpy_lanes():
+    from bvi_nb import sweep, vehicles
+
+    beam, force = bridges.beam(**BEAM), vehicles.MovingForce(1e5)
+    ref = sweep.speed_sweep(beam, force, None, [10.0], n_samples=0, seed=0, n_modes=3)
+    res = sweep.speed_sweep(beam, force, None, [10.0], n_samples=np.float64(0.0), seed=0,
+                            n_modes=3.0, lane_y=np.float64(0.0))
+    assert res.n_samples == 0
+    np.testing.assert_array_equal(res.smooth_daf, ref.smooth_daf)
+
+
+@pytest.mark.parametrize("alpha", ["x", None, [0.1, "a"], np.nan])
+def test_fryba_daf_names_alpha(alpha):
+    from bvi_nb import sweep
+
+    with pytest.raises(ValueError, match="^alpha must be"):
+        sweep.fryba_daf(alpha)

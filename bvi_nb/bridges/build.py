@@ -102,8 +102,7 @@ def rayleigh_at_modes(model: Bridge, ratios: tuple[float, float], modes: tuple[i
         the same frequency (a chain of equal spans) and the same ratio, the upper one
         moves up to the next distinct frequency.
     """
-    if not isinstance(model, Bridge):
-        raise ValueError(f"model must be a bvi_nb.bridges.Bridge, got {type(model).__name__}")
+    validation.bridge("model", model)
     (r1, r2), (m1, m2) = _damping_inputs(ratios, modes)
     if max(m1, m2) > model.n_dof:
         raise ValueError(

@@ -21,8 +21,7 @@ def classify_mode(model: Bridge, index: int, n_points: int = 41) -> str:
     changes along the line of largest ``|w|``, plus one) is appended, e.g.
     ``"bending (n=1)"``. A beam's modes are all ``"bending"``.
     """
-    if not isinstance(model, Bridge):
-        raise ValueError(f"model must be a bvi_nb.bridges.Bridge, got {type(model).__name__}")
+    validation.bridge("model", model)
     index = validation.count("index", index, minimum=0, maximum=model.n_dof - 1)
     n_points = validation.count("n_points", n_points, minimum=2)
     phi = model.modes(index + 1)[:, index]

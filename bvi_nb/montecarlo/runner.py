@@ -157,6 +157,7 @@ def run(
     -------
     MonteCarloResult
     """
+    validation.bridge("bridge", bridge)
     n_samples = validation.count("n_samples", n_samples)
     chunk_size = min(n_samples, 500) if chunk_size is None else validation.count(
         "chunk_size", chunk_size)

@@ -120,8 +120,7 @@ def with_damping(model: Bridge, damping: str | float | None = "calibrated") -> B
 
     ``None`` or ``"literal"`` pins Rayleigh damping at the model's own modes 1 and 2.
     """
-    if not isinstance(model, Bridge):
-        raise ValueError(f"model must be a bvi_nb.bridges.Bridge, got {type(model).__name__}")
+    validation.bridge("model", model)
     if isinstance(damping, str):
         if damping not in PRESETS:
             raise ValueError(f"damping must be one of {tuple(PRESETS)} or a frequency f2 "

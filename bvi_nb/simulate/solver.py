@@ -277,8 +277,7 @@ def check_wheels_on_deck(bridge, places: list[Placement]) -> None:
 
 def _checked_inputs(bridge, vehicle, opts: CrossingOptions, profile) -> list[Placement]:
     """Refuse bad arguments before any heavy work; return the placed vehicles."""
-    if not (hasattr(bridge, "shape_rows") and hasattr(bridge, "modes")):
-        raise ValueError(f"bridge must be a bvi_nb.bridges.Bridge, got {bridge!r}")
+    validation.bridge("bridge", bridge)
     _check_vehicle_entries(vehicle)
     places = placements(vehicle, opts.lane_y, bridge)
     check_wheels_on_deck(bridge, places)
