@@ -437,6 +437,8 @@ class Exceedance:
 def _daf_samples(result: object, output_labels: Sequence[str] | None):
     """The DAF samples (n_samples, n_outputs) and labels of a result, checked."""
     labels = getattr(result, "output_labels", None) if output_labels is None else output_labels
+    if labels is not None:
+        validation.labels("output_labels", labels)
     raw = getattr(result, "daf", result)
     try:
         daf = np.asarray(raw, dtype=float)

@@ -157,9 +157,8 @@ def daf_fractiles(
     confidence = validation.probability("confidence", confidence)
     seed = validation.seed("seed", seed)
     fit = validation.boolean("fit", fit)
-    if labels is not None and (isinstance(labels, str) or not isinstance(
-            labels, Sequence | np.ndarray)):
-        raise ValueError(f"output_labels must be a sequence of labels, got {labels!r}")
+    if labels is not None:
+        validation.labels("output_labels", labels)
     if fit and daf.shape[0] < MIN_SAMPLES_MIXTURE:
         raise ValueError(f"fit=True fits a double log-normal, which needs at least "
                          f"{MIN_SAMPLES_MIXTURE} samples; daf has {daf.shape[0]} (pass "

@@ -273,8 +273,8 @@ def iri_from_elevation(x: np.ndarray, elevation: np.ndarray, *,
     -------
     float, or ndarray (n_segments,) with ``segment``
     """
-    x = np.asarray(x, dtype=float)
-    elevation = np.asarray(elevation, dtype=float)
+    x = validation.array("x", x, unit="m")
+    elevation = validation.array("elevation", elevation, unit="m")
     if x.ndim != 1 or x.size < 2:
         raise ValueError(f"x must be a 1-D array of positions [m], got shape {x.shape}")
     if elevation.shape != x.shape:

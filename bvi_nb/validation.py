@@ -19,6 +19,8 @@ form ``"speed must be a real number in m/s, got True (bool)"``.
 * :func:`one_of`, :func:`boolean`, :func:`seed`, :func:`file_path` -- a choice among names,
   ``True``/``False``, a random seed, a file name.
 * :func:`bridge` -- a :class:`bvi_nb.bridges.Bridge` (a ``TypeError`` otherwise).
+* :func:`instance` -- an instance of a given class (a ``TypeError`` otherwise).
+* :func:`labels` -- a sequence of labels, never a bare string (one label per character).
 * :func:`check_memory` -- refuse an allocation estimated to exceed the memory limit.
 
 Every message names the argument, the value it got and what is allowed, e.g.
@@ -46,8 +48,8 @@ import numpy as np
 
 __all__ = ["real", "positive", "non_negative", "count", "interval", "probability", "reals",
            "integers", "array", "function_values", "spd_matrix", "one_of", "boolean", "seed",
-           "file_path", "bridge", "check_memory", "memory_limit", "format_bytes",
-           "MEMORY_LIMIT_BYTES", "MEMORY_LIMIT_ENV", "BRIDGE_CLASS"]
+           "file_path", "bridge", "instance", "labels", "check_memory", "memory_limit",
+           "format_bytes", "MEMORY_LIMIT_BYTES", "MEMORY_LIMIT_ENV", "BRIDGE_CLASS"]
 
 GIB = 1024**3
 #: Name of the environment variable overriding :data:`MEMORY_LIMIT_BYTES`.
@@ -403,3 +405,21 @@ def bridge(name: str, value: object):
     if not any(c.__module__ == module and c.__qualname__ == cls for c in type(value).__mro__):
         raise TypeError(f"{name} must be a bvi_nb.bridges.Bridge, got {_describe(value)}")
     return value
+
+
+def instance(name: str, value: object, kind: type | tuple[type, ...], what: str):
+    """``value`` if it is an instance of ``kind``; a ``TypeError`` naming ``name`` otherwise,
+    e.g. ``"spec must be a bvi_nb.driveby.Spectrum, got 'x' (str)"`` (``what`` is the
+    class's name as a user writes it)."""
+    if not isinstance(value, kind):
+        raise TypeError(f"{name} must be a {what}, got {_describe(value)}")
+    return value
+
+
+def labels(name: str, value: object) -> tuple:
+    """``value`` as a tuple of labels: a list, tuple or array of them. A ``str`` is refused
+    (it would give one label per character), and so is a number or ``None``."""
+    if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray):
+        raise ValueError(f"{name} must be a sequence of labels, got {_describe(value)}")
+    return tuple(np.asarray(value).ravel().tolist()) if isinstance(value, np.ndarray) else (
+        tuple(value))

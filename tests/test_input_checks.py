@@ -636,3 +636,115 @@ def test_fryba_daf_names_alpha(alpha):
 
     with pytest.raises(ValueError, match="^alpha must be"):
         sweep.fryba_daf(alpha)
+
+
+# ----------------------------------------------------------------- this round's functions
+# (drive-by, measured profiles, IRI, code exceedance: the same standard as the rest)
+
+
+@pytest.fixture(scope="module")
+def passage():
+    from bvi_nb import simulate, vehicles
+
+    car = vehicles.Oscillator(1220.0, 0.0, 1220.0 * (2 * np.pi) ** 2)
+    return simulate.crossing(bridges.beam(25.0, 2.87e9, 2303.0, 10), car, speed=10.0,
+                             n_modes=1)
+
+
+@pytest.mark.parametrize("seed, match", [
+    (-1, "^seed must be a non-negative int, got -1"),
+    ("x", "^seed must be a non-negative int, got 'x'"),
+    (2.5, "^seed must be a non-negative int, got 2.5"),
+])
+def test_contact_point_noise_names_seed(passage, seed, match):
+    with pytest.raises(ValueError, match=match):
+        passage.contact_point_response(snr_db=20, seed=seed)
+
+
+def test_measured_names_a_signal_that_is_not_one():
+    from bvi_nb.simulate.contact_point import measured
+
+    with pytest.raises(TypeError, match="^sig must be a bvi_nb.simulate.VehicleSignal, got"):
+        measured(None, snr_db=20, seed=0)
+
+
+@pytest.mark.parametrize("value", [None, "x", 3.0])
+def test_driveby_names_arguments_of_the_wrong_kind(passage, value):
+    from bvi_nb import driveby
+
+    with pytest.raises(TypeError, match="^sig must be a bvi_nb.simulate.VehicleSignal"):
+        driveby.spectrum(value)
+    with pytest.raises(TypeError, match="^spec must be a bvi_nb.driveby.Spectrum"):
+        driveby.identify_frequency(value, (2.0, 4.0))
+    estimate = driveby.FrequencyEstimate(np.array([2.8, 2.9]), (2.0, 4.0), 0.1)
+    with pytest.raises(TypeError, match="^healthy must be a bvi_nb.driveby.FrequencyEstimate"):
+        driveby.detection_probability(value, estimate, n_passes=5)
+    with pytest.raises(TypeError, match="^damaged must be a bvi_nb.driveby.FrequencyEstimate"):
+        driveby.detection_probability(estimate, value, n_passes=5)
+
+
+@pytest.mark.parametrize("window", [None, 3, "nonsense", ("tukey", 0.5)])
+def test_spectrum_names_window(passage, window):
+    from bvi_nb import driveby
+
+    with pytest.raises(ValueError, match="^window must be the name of a scipy.signal window"):
+        driveby.spectrum(passage.vehicle_response(0), window=window)
+
+
+@pytest.mark.parametrize("band", [None, "ab", (2.0,), (2.0, np.nan), (4.0, 2.0), (-1.0, 2.0),
+                                  (2.0, 3.0, 4.0)])
+def test_spectrum_and_identify_frequency_name_band(passage, band):
+    from bvi_nb import driveby
+
+    sig = passage.vehicle_response(0)
+    if band is not None:  # None is spectrum's default: no band
+        with pytest.raises(ValueError, match="^band must"):
+            driveby.spectrum(sig, band=band)
+    with pytest.raises(ValueError, match="^band must"):
+        driveby.identify_frequency(driveby.spectrum(sig), band)
+
+
+def test_a_good_window_and_band_give_the_same_numbers_as_before(passage):
+    """The checks let through what scipy took: the same PSD as scipy.signal.welch."""
+    from scipy import signal as sps
+
+    from bvi_nb import driveby
+
+    sig = passage.vehicle_response(0)
+    spec = driveby.spectrum(sig, window="hamming", band=(1, 5))
+    f, p = sps.welch(sig.values, fs=sig.sampling_rate, window="hamming",
+                     nperseg=sig.values.shape[1], noverlap=sig.values.shape[1] // 2,
+                     nfft=8 * sig.values.shape[1], detrend="linear", axis=1)
+    keep = (f >= 1) & (f <= 5)
+    np.testing.assert_array_equal(spec.psd, p[:, keep])
+
+
+@pytest.mark.parametrize("call", [roughness.read_profile_csv, roughness.read_erd])
+@pytest.mark.parametrize("path", [None, 3, ""])
+def test_measured_profile_readers_name_path(call, path):
+    with pytest.raises(ValueError, match="^path must be a file name"):
+        call(path)
+
+
+@pytest.mark.parametrize("x, elevation, match", [
+    (np.linspace(0, 10, 11), "x", "^elevation must be an array of real numbers in m"),
+    (np.linspace(0, 10, 11), None, "^elevation must be an array"),
+    ("x", np.zeros(11), "^x must be an array of real numbers in m"),
+    ([0.0, "a"], np.zeros(2), "^x must be an array"),
+])
+def test_iri_from_elevation_names_its_arrays(x, elevation, match):
+    from bvi_nb import iri
+
+    with pytest.raises(ValueError, match=match):
+        iri.iri_from_elevation(x, elevation)
+
+
+@pytest.mark.parametrize("labels", [-1, "x", 2.5, {"a": 1}])
+def test_exceedance_names_output_labels(labels):
+    from bvi_nb import codes
+
+    with pytest.raises(ValueError, match="^output_labels must be a sequence of labels"):
+        codes.exceedance(_dafs(), "aashto-lrfd", fit=False, output_labels=labels)
+    for given, labels in ((None, ("output 0",)), (np.array(["mid"]), ("mid",))):
+        assert codes.exceedance(_dafs(), "aashto-lrfd", fit=False,
+                                output_labels=given).output_labels == labels

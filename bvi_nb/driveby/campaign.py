@@ -10,7 +10,7 @@ from scipy import stats
 from .. import roughness, simulate, validation, vehicles
 from ..montecarlo.execution import progress_bar
 from .identify import FrequencyEstimate, identify_frequency, residual
-from .spectra import spectrum
+from .spectra import _band, spectrum
 
 __all__ = ["Campaign", "SIGNALS", "campaign", "detection_probability", "pair_grid"]
 
@@ -103,11 +103,13 @@ def campaign(bridge, vehicle, *, speeds: tuple[float, float], n_passes: int,
     -------
     Campaign
     """
+    validation.bridge("bridge", bridge)
     n = validation.count("n_passes", n_passes, maximum=10**6)
-    lo, hi = (validation.positive("speeds", v, "m/s") for v in speeds)
-    if hi < lo:
-        raise ValueError(f"speeds must be (low, high) [m/s] with high >= low, got {speeds}")
+    lo, hi = validation.reals("speeds", speeds, length=2, unit="m/s")
+    if lo <= 0 or hi < lo:
+        raise ValueError(f"speeds must be (low, high) [m/s] with 0 < low <= high, got {speeds}")
     validation.one_of("signal", signal, SIGNALS)
+    _band(band)
     spacing = validation.positive("spacing", spacing, "m")
     root = np.random.SeedSequence(validation.seed("seed", seed))
     draws = np.random.default_rng(root.spawn(1)[0]).uniform(lo, hi, n)
@@ -162,6 +164,8 @@ def detection_probability(healthy: FrequencyEstimate, damaged: FrequencyEstimate
     float
         ``P_D`` in [0, 1]; 1 or 0 when both scatters are zero (noise-free smooth passes).
     """
+    validation.instance("healthy", healthy, FrequencyEstimate, "bvi_nb.driveby.FrequencyEstimate")
+    validation.instance("damaged", damaged, FrequencyEstimate, "bvi_nb.driveby.FrequencyEstimate")
     n = validation.count("n_passes", n_passes)
     alpha = validation.probability("false_alarm", false_alarm)
     root_n = np.sqrt(n)

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import validation
 from ..simulate.contact_point import VehicleSignal
-from .spectra import Spectrum
+from .spectra import Spectrum, _band
 
 __all__ = ["FrequencyEstimate", "identify_frequency", "residual"]
 
@@ -78,9 +78,10 @@ def identify_frequency(spec: Spectrum, band: tuple[float, float]) -> FrequencyEs
     -------
     FrequencyEstimate
     """
-    lo, hi = (validation.non_negative("band", v, "Hz") for v in band)
+    validation.instance("spec", spec, Spectrum, "bvi_nb.driveby.Spectrum")
+    lo, hi = _band(band)
     keep = np.flatnonzero((spec.f >= lo) & (spec.f <= hi))
-    if not hi > lo or keep.size < 3:
+    if keep.size < 3:
         raise ValueError(f"band must be (low, high) [Hz] holding at least 3 frequencies of "
                          f"the spectrum ({spec.f[0]:.3g}..{spec.f[-1]:.3g} Hz, spacing "
                          f"{spec.f[1] - spec.f[0]:.3g} Hz), got {band}")

@@ -13,6 +13,26 @@ from ..simulate.contact_point import VehicleSignal
 __all__ = ["Spectrum", "spectrum"]
 
 
+def _band(band) -> tuple[float, float]:
+    """``band`` as ``(low, high)`` [Hz], both >= 0 and ``high > low``."""
+    lo, hi = validation.reals("band", band, length=2, unit="Hz")
+    if lo < 0 or not hi > lo:
+        raise ValueError(f"band must be (low, high) with 0 <= low < high [Hz], got {band}")
+    return float(lo), float(hi)
+
+
+def _window(window) -> str:
+    """``window`` if scipy.signal knows it as a window name (``get_window`` decides)."""
+    if isinstance(window, str):
+        try:
+            sps.get_window(window, 8)
+            return window
+        except ValueError:
+            pass
+    raise ValueError(f"window must be the name of a scipy.signal window such as 'hann', "
+                     f"'hamming' or 'boxcar', got {window!r}")
+
+
 @dataclass(frozen=True)
 class Spectrum:
     """One-sided power spectral densities of a vehicle signal, per pass.
@@ -77,6 +97,9 @@ def spectrum(sig: VehicleSignal, *, resolution_hz: float | None = None, window: 
     -------
     Spectrum
     """
+    validation.instance("sig", sig, VehicleSignal, "bvi_nb.simulate.VehicleSignal")
+    window = _window(window)
+    band = None if band is None else _band(band)
     n = sig.values.shape[1]
     fs = sig.sampling_rate
     if resolution_hz is None:
@@ -93,9 +116,7 @@ def spectrum(sig: VehicleSignal, *, resolution_hz: float | None = None, window: 
                        noverlap=segment // 2, nfft=segment * pad, detrend="linear",
                        axis=1)
     if band is not None:
-        lo, hi = (validation.non_negative("band", v, "Hz") for v in band)
-        if not hi > lo:
-            raise ValueError(f"band must be (low, high) with high > low [Hz], got {band}")
+        lo, hi = band
         keep = (f >= lo) & (f <= hi)
         f, psd = f[keep], psd[:, keep]
     return Spectrum(f=f, psd=psd, resolution_hz=fs / segment, window=window, segment=segment,

@@ -313,7 +313,7 @@ def read_erd(path: str | os.PathLike, *, channels=None, track: float = DEFAULT_T
     Profiles or TrackProfiles
         Positions and elevations in m; slopes by :func:`profiles_from_elevation`.
     """
-    path = Path(path)
+    path = Path(validation.file_path("path", path))
     if byteorder not in ("little", "big"):
         raise ValueError(f"byteorder must be 'little' or 'big', got {byteorder!r}")
     track = validation.positive("track", track, "m")
@@ -412,7 +412,7 @@ def write_erd(path: str | os.PathLike, profiles: Profiles | TrackProfiles, *,
     Path
         The header file.
     """
-    path = Path(path)
+    path = Path(validation.file_path("path", path))
     if byteorder not in ("little", "big"):
         raise ValueError(f"byteorder must be 'little' or 'big', got {byteorder!r}")
     if not isinstance(binary, bool | np.bool_):
@@ -500,7 +500,7 @@ def read_profile_csv(path: str | os.PathLike, *, units: str = "m", x_units: str 
     Profiles or TrackProfiles
         In m, slopes by :func:`profiles_from_elevation`.
     """
-    path = Path(path)
+    path = Path(validation.file_path("path", path))
     scale, x_scale = _unit_scale("units", units), _unit_scale("x_units", x_units)
     track = validation.positive("track", track, "m")
     if delimiter is not None and (not isinstance(delimiter, str) or not delimiter):

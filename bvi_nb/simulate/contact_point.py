@@ -177,6 +177,12 @@ def measured(sig: VehicleSignal, *, snr_db: float | None = None, seed: int | Non
     -------
     VehicleSignal
     """
+    validation.instance("sig", sig, VehicleSignal, "bvi_nb.simulate.VehicleSignal")
+    if snr_db is not None:
+        snr = validation.real("snr_db", snr_db, "dB")
+        if seed is None:
+            raise ValueError("seed must be given with snr_db (the noise is seeded)")
+        seed = validation.seed("seed", seed)
     t, x, values, fs = sig.t, sig.x, sig.values, sig.sampling_rate
     if sampling_rate is not None:
         rate = validation.positive("sampling_rate", sampling_rate, "Hz")
@@ -190,9 +196,6 @@ def measured(sig: VehicleSignal, *, snr_db: float | None = None, seed: int | Non
             values = np.stack([np.interp(t_new, t, row) for row in smooth])
             x, t, fs = np.interp(t_new, t, x), t_new, rate
     if snr_db is not None:
-        snr = validation.real("snr_db", snr_db, "dB")
-        if seed is None:
-            raise ValueError("seed must be given with snr_db (the noise is seeded)")
         rms = np.sqrt(np.mean(values ** 2, axis=1, keepdims=True))
         noise = np.random.default_rng(seed).standard_normal(values.shape)
         values = values + noise * rms / 10 ** (snr / 20)
