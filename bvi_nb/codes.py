@@ -250,7 +250,7 @@ def _checked_inputs(frequency, span, n_axles, roughness, distance_to_joint, axle
         "distance_to_joint": None if distance_to_joint is None else validation.non_negative(
             "distance_to_joint", distance_to_joint, "m"),
     }
-    if roughness is not None and roughness not in ROUGHNESS:
+    if roughness is not None and (not isinstance(roughness, str) or roughness not in ROUGHNESS):
         raise ValueError(f"roughness must be one of {list(ROUGHNESS)}, got {roughness!r}")
     out["roughness"] = roughness
     if not isinstance(axles_1_to_3, bool | np.bool_):

@@ -748,3 +748,29 @@ def test_exceedance_names_output_labels(labels):
     for given, labels in ((None, ("output 0",)), (np.array(["mid"]), ("mid",))):
         assert codes.exceedance(_dafs(), "aashto-lrfd", fit=False,
                                 output_labels=given).output_labels == labels
+
+
+@pytest.mark.parametrize("roughness_", [[1.0, 2.0], {}, 1.2, "poor"])
+def test_dynamic_allowance_names_roughness_of_any_kind(roughness_):
+    """Found by tests/test_properties.py: a list gave "unhashable type: 'list'"."""
+    from bvi_nb import codes
+
+    with pytest.raises(ValueError, match="^roughness must be one of"):
+        codes.dynamic_allowance("en1991-2-fatigue", limit_state="fatigue", roughness=roughness_)
+
+
+def test_a_band_between_the_bins_is_named(passage):
+    """Found by tests/test_properties.py: spectrum returned no frequencies, and
+    identify_frequency then failed with an IndexError while writing its message."""
+    from bvi_nb import driveby
+
+    sig = passage.vehicle_response(0)
+    spec = driveby.spectrum(sig, pad=1)
+    step = spec.f[1] - spec.f[0]
+    between = (spec.f[3] + 0.25 * step, spec.f[3] + 0.5 * step)
+    with pytest.raises(ValueError, match="^band must hold at least one frequency"):
+        driveby.spectrum(sig, pad=1, band=between)
+    one = driveby.spectrum(sig, pad=1, band=(spec.f[3] - 0.25 * step, spec.f[3] + 0.25 * step))
+    assert one.f.size == 1
+    with pytest.raises(ValueError, match=r"^band must be .* \(1 frequency\(ies\)\)"):
+        driveby.identify_frequency(one, (0.0, spec.f[-1]))

@@ -9,6 +9,9 @@ The second half (issue 28) calls the public builders, damping laws, PSDs, smooth
 and the double log-normal fit with valid arguments, one of them possibly corrupted: what is
 accepted gives finite results, what is refused names the argument. 150 examples each (about
 half a second; ``BVI_NB_INPUT_EXAMPLES`` sets another number, e.g. 2000 for a long search).
+The same for this round's ``Output``, ``bridges.Support``, ``codes.dynamic_allowance``,
+``iri.iri_from_elevation``, the ``SpeedProfile`` constructors and the drive-by spectrum and
+frequency identification, 60 examples each (all pass at 2000).
 """
 
 import os
@@ -403,3 +406,200 @@ def test_double_lognormal_fit_accepts_or_names_the_argument(arguments):
         assert np.all(fit.sigma > 0) and fit.weight.sum() == pytest.approx(1.0)
         x = np.asarray(kwargs["samples"])
         assert x.min() * (1 - 1e-9) <= fit.ppf(0.5) <= x.max() * (1 + 1e-9)
+
+
+# --------------------------------------------------------------------------------------------
+# The same for this round's public functions (issue 28, audit): Output, Support, the codes'
+# dynamic allowance, the IRI of plain arrays, the speed profiles and the drive-by spectra.
+# Fewer examples (each call is cheap, but there are more tests): ``BVI_NB_INPUT_EXAMPLES``
+# still sets the number.
+
+ROUND = settings(max_examples=int(os.environ.get("BVI_NB_INPUT_EXAMPLES", 60)), deadline=None,
+                 database=None, suppress_health_check=[HealthCheck.too_slow])
+#: A location argument left out (None) is refused by the list of locations the quantity
+#: takes ("needs exactly one location: node= or point= or x="), which names it too.
+OUTPUT_FORMS = {
+    "displacement": dict(node=st.integers(1, 200)),
+    "velocity": dict(point=st.tuples(st.floats(0.0, 50.0), st.floats(0.0, 10.0))),
+    "moment": dict(x=st.floats(0.0, 50.0)),
+    "reaction": dict(support=st.integers(0, 5)),
+}
+
+
+@ROUND
+@given(st.data(), st.sampled_from(sorted(OUTPUT_FORMS)))
+def test_output_accepts_or_names_the_argument(data, quantity):
+    from bvi_nb.outputs import Output
+
+    kwargs, corrupt = data.draw(_arguments(
+        dict(quantity=st.just(quantity), **OUTPUT_FORMS[quantity]),
+        dict(quantity=st.sampled_from([None, "moments", 3, "", True]))))
+    output = _call(Output, kwargs, corrupt)
+    if output is not None:
+        assert isinstance(output.label(), str) and output.label()
+        for name in ("node", "support", "x", "point"):
+            value = getattr(output, name)
+            if value is not None:
+                assert np.all(np.isfinite(value)), (name, value)
+        assert Output(**output.to_dict()) == output
+
+
+@ROUND
+@given(_arguments(dict(x=st.floats(0.0, 200.0),
+                       stiffness=st.one_of(st.none(), _log_uniform(1e3, 1e12)),
+                       rotational_stiffness=st.one_of(st.none(), _log_uniform(1e3, 1e12)))))
+def test_support_accepts_or_names_the_argument(arguments):
+    kwargs, corrupt = arguments
+    support = _call(bridges.Support, kwargs, corrupt)
+    if support is not None:
+        assert isinstance(support.x, float) and np.isfinite(support.x)
+        for name in ("stiffness", "rotational_stiffness"):
+            value = getattr(support, name)
+            assert value is None or (isinstance(value, float) and 0 < value < np.inf), name
+        assert support.hard == (support.stiffness is None)
+
+
+@ROUND
+@given(st.data(), st.sampled_from(["aashto-lrfd", "aashto-standard", "csa-s6", "jtg-d60",
+                                   "en1991-2-fatigue"]))
+def test_dynamic_allowance_accepts_or_names_the_argument(data, code):
+    from bvi_nb import codes
+
+    kwargs, corrupt = data.draw(_arguments(
+        dict(code=st.just(code), limit_state=st.sampled_from(codes.CODES[code].limit_states),
+             frequency=st.floats(0.1, 50.0), span=st.floats(1.0, 300.0),
+             n_axles=st.integers(1, 12), roughness=st.sampled_from(sorted(codes.ROUGHNESS)),
+             distance_to_joint=st.one_of(st.none(), st.floats(0.0, 100.0)),
+             axles_1_to_3=st.booleans()),
+        dict(code=st.sampled_from([None, "bs5400", 3, "", True]),
+             limit_state=st.sampled_from([None, "service", 1, "STRENGTH"]),
+             n_axles=st.sampled_from([0, 2.5, None, "3", True, -1]),
+             roughness=st.sampled_from([None, "poor", 1.2, [1.0, 2.0], {}, True]),
+             axles_1_to_3=st.sampled_from([1, 0.0, "yes", None]))))
+    if kwargs["axles_1_to_3"] is True and corrupt != "n_axles":
+        kwargs["n_axles"] = 3  # axles 1 to 3 are three axles
+    allowance = _call(codes.dynamic_allowance, kwargs, corrupt)
+    if allowance is not None:
+        # the largest allowance of the five codes is 1.4 x 1.3 - 1 = 0.82 (EN fatigue at a
+        # joint); none is negative
+        assert isinstance(allowance, float) and 0.0 <= allowance < 1.0
+
+
+@st.composite
+def _road(draw):
+    """Positions [m] at a uniform spacing over 12-40 m and a rough elevation on them [m]."""
+    dx = draw(st.sampled_from([0.05, 0.1, 0.25]))
+    n = int(draw(st.floats(12.0, 40.0)) / dx) + 1
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    scale = draw(_log_uniform(1e-5, 1e-1))
+    return np.arange(n) * dx, scale * np.cumsum(rng.standard_normal(n)) * np.sqrt(dx)
+
+
+@ROUND
+@given(_road(), st.data())
+def test_iri_from_elevation_accepts_or_names_the_argument(road, data):
+    from bvi_nb import iri
+
+    x, z = road
+    kwargs, corrupt = data.draw(_arguments(
+        dict(x=st.just(x), elevation=st.just(z),
+             segment=st.one_of(st.none(), st.sampled_from([5.0, 10.0]))),
+        dict(x=st.sampled_from([None, "x", 3.0, x[::-1], np.append(x[:-1], np.nan),
+                                x[:5], x.reshape(1, -1)]),
+             elevation=st.sampled_from([None, "z", z[:-1], np.append(z[:-1], np.inf),
+                                        z.astype(complex)]))))
+    value = _call(iri.iri_from_elevation, kwargs, corrupt,
+                  reasons=("the IRI needs at least",))
+    if value is not None:
+        assert np.all(np.isfinite(value)) and np.all(np.asarray(value) >= 0)
+        if kwargs["segment"] is None:
+            # a straight line has no roughness: IRI 0 whatever its grade
+            line = iri.iri_from_elevation(x, 0.01 * x)
+            assert line == pytest.approx(0.0, abs=1e-9)
+
+
+SPEED_REASONS = ("final_speed must be",)
+
+
+@ROUND
+@given(st.data(), st.sampled_from(["braking", "accelerating", "constant_acceleration",
+                                   "from_distance"]))
+def test_speed_profile_constructors_accept_or_name_the_argument(data, kind):
+    from bvi_nb.simulate import SpeedProfile
+
+    v0 = st.floats(1.0, 40.0)
+    valid = {
+        "braking": dict(v0=v0, deceleration=st.floats(0.1, 8.0), start=st.floats(0.0, 50.0),
+                        final_speed=st.floats(0.0, 0.9)),
+        "accelerating": dict(v0=v0, acceleration=st.floats(0.1, 4.0),
+                             final_speed=st.floats(1.1, 3.0), start=st.floats(0.0, 50.0)),
+        "constant_acceleration": dict(v0=v0, a=st.floats(-8.0, 4.0)),
+        "from_distance": dict(x=st.lists(st.floats(1.0, 50.0), min_size=1, max_size=4).map(
+            lambda d: np.concatenate([[0.0], np.cumsum(d)])), v=st.just(None),
+            after=st.sampled_from(["end", "hold"])),
+    }[kind]
+    kwargs, corrupt = data.draw(_arguments(valid, dict(after=st.sampled_from(
+        [None, "stop", 1, True]))))
+    if kind in ("braking", "accelerating") and corrupt not in ("v0", "final_speed"):
+        kwargs["final_speed"] *= kwargs["v0"]  # a fraction (braking) or multiple of v0
+    if kind == "from_distance" and corrupt != "v":
+        speeds = data.draw(st.lists(st.floats(0.5, 40.0), min_size=len(kwargs["x"]),
+                                    max_size=len(kwargs["x"])) if np.ndim(kwargs["x"]) == 1
+                           and not isinstance(kwargs["x"], str) else st.just([5.0, 6.0]))
+        kwargs["v"] = speeds
+    profile = _call(getattr(SpeedProfile, kind), kwargs, corrupt, reasons=SPEED_REASONS)
+    if profile is not None:
+        end = profile.end_time if np.isfinite(profile.end_time) else 10.0
+        s, v, a = profile.state(np.linspace(0.0, end, 7))
+        assert np.all(np.isfinite(s)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))
+        assert np.all(v >= -1e-12) and np.all(np.diff(s) >= -1e-9)
+
+
+@st.composite
+def _signals(draw):
+    """A vehicle signal: a sine of 1-20 Hz in noise, 1-3 passes of 4-20 s at 50-400 Hz."""
+    from bvi_nb.simulate import VehicleSignal
+
+    fs = draw(st.sampled_from([50.0, 100.0, 200.0, 400.0]))
+    n = int(draw(st.floats(4.0, 20.0)) * fs)
+    t = np.arange(n) / fs
+    f0 = draw(st.floats(1.0, min(20.0, 0.4 * fs)))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    values = np.sin(2 * np.pi * f0 * t) + 0.1 * rng.standard_normal((draw(st.integers(1, 3)), n))
+    return VehicleSignal(t=t, x=10.0 * t, values=values, sampling_rate=fs,
+                         quantity="vehicle acceleration", units="m/s^2"), f0
+
+
+@ROUND
+@given(_signals(), st.data())
+def test_spectrum_and_identify_frequency_accept_or_name_the_argument(signal, data):
+    from bvi_nb import driveby
+
+    sig, f0 = signal
+    kwargs, corrupt = data.draw(_arguments(
+        dict(sig=st.just(sig), resolution_hz=st.one_of(st.none(), st.floats(0.3, 2.0)),
+             window=st.sampled_from(["hann", "hamming", "boxcar", "blackman"]),
+             band=st.one_of(st.none(), st.just((0.5 * f0, 1.5 * f0))),
+             pad=st.integers(1, 16)),
+        dict(window=st.sampled_from([None, "nonsense", 3, ("tukey", 0.5), True]),
+             band=st.sampled_from(["ab", (2.0,), (3.0, 1.0), (-1.0, 2.0), (1.0, np.nan),
+                                   (1.0, 2.0, 3.0)]),
+             pad=st.sampled_from([0, 100, 2.5, None, "8"]))))
+    spec = _call(driveby.spectrum, kwargs, corrupt)
+    if spec is None:
+        return
+    assert np.all(np.isfinite(spec.psd)) and np.all(spec.psd >= 0)
+    assert spec.psd.shape == (sig.n_passes, spec.f.size) and spec.resolution_hz > 0
+    kwargs, corrupt = data.draw(_arguments(
+        dict(spec=st.just(spec), band=st.just((0.5 * f0, 1.5 * f0))),
+        dict(band=st.sampled_from([None, "ab", (2.0,), (3.0, 1.0), (-1.0, 2.0),
+                                   (1.0, np.inf)]))))
+    estimate = _call(driveby.identify_frequency, kwargs, corrupt,
+                     reasons=("band must be (low, high) [Hz] holding at least 3",))
+    if estimate is not None:
+        lo, hi = kwargs["band"]
+        assert np.all(np.isfinite(estimate.per_pass))
+        assert np.all((estimate.per_pass >= lo) & (estimate.per_pass <= hi))
+        # the sine's peak, to within the window's resolution (the noise is 20 dB down)
+        if kwargs["band"] == (0.5 * f0, 1.5 * f0):
+            assert estimate.mean == pytest.approx(f0, abs=spec.resolution_hz)

@@ -82,9 +82,10 @@ def identify_frequency(spec: Spectrum, band: tuple[float, float]) -> FrequencyEs
     lo, hi = _band(band)
     keep = np.flatnonzero((spec.f >= lo) & (spec.f <= hi))
     if keep.size < 3:
+        held = (f"{spec.f[0]:.3g}..{spec.f[-1]:.3g} Hz, spacing {spec.f[1] - spec.f[0]:.3g} "
+                f"Hz" if spec.f.size > 1 else f"{spec.f.size} frequency(ies)")
         raise ValueError(f"band must be (low, high) [Hz] holding at least 3 frequencies of "
-                         f"the spectrum ({spec.f[0]:.3g}..{spec.f[-1]:.3g} Hz, spacing "
-                         f"{spec.f[1] - spec.f[0]:.3g} Hz), got {band}")
+                         f"the spectrum ({held}), got {band}")
     f = spec.f[keep[0]:keep[-1] + 1]
     peaks = [_refine(f, p, int(np.argmax(p))) for p in spec.psd[:, keep[0]:keep[-1] + 1]]
     return FrequencyEstimate(per_pass=np.array(peaks), band=(lo, hi),

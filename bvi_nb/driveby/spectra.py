@@ -118,6 +118,9 @@ def spectrum(sig: VehicleSignal, *, resolution_hz: float | None = None, window: 
     if band is not None:
         lo, hi = band
         keep = (f >= lo) & (f <= hi)
+        if not keep.any():
+            raise ValueError(f"band must hold at least one frequency of the spectrum "
+                             f"(0..{f[-1]:.3g} Hz, spacing {f[1] - f[0]:.3g} Hz), got {band}")
         f, psd = f[keep], psd[:, keep]
     return Spectrum(f=f, psd=psd, resolution_hz=fs / segment, window=window, segment=segment,
                     units=sig.units)
