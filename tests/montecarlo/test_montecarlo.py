@@ -169,6 +169,18 @@ def test_result_accessors_and_a_lift_off_round_trip(reference, tmp_path):
     np.testing.assert_array_equal(back.lift_off, reference.lift_off)
 
 
+def test_the_tensile_warning_counts_the_samples(beam):
+    """The warning's "in k of n samples" is the number of samples whose lift_off is not 0
+    (the damaged road pulls this tyre in every sample, so k = n here)."""
+    from bvi_nb.simulate import TensileContactWarning
+
+    with pytest.warns(TensileContactWarning, match=r"in [1-9]\d* of 3 samples") as caught:
+        res = small_run(beam, n_samples=3)
+    k = int(np.any(res.lift_off > 0, axis=1).sum())
+    assert k == 3
+    assert [str(w.message).count(f"in {k} of 3 samples") for w in caught] == [1]
+
+
 def test_load_refuses_pickled_arrays(reference, tmp_path):
     """Loading never unpickles: object arrays in place of the stored ones are refused."""
     path = reference.save(tmp_path / "ok.npz")
