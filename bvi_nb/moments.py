@@ -375,7 +375,11 @@ def response_statistics(
     dt : float, optional
         Time step [s]; default as :func:`bvi_nb.montecarlo.run` (same time grid).
     n_frequencies : int, optional
-        A fixed number of uniform frequency nodes (>= 2) instead of the refinement.
+        A fixed number of uniform frequency nodes (>= 2) instead of the refinement. A fixed
+        grid computes all its nodes at once (``n`` terms and ``2 s n`` response histories,
+        ``s`` wheel tracks), more than the refinement holds when it reaches the same ``n``
+        (``n + (n + 1)/2`` terms and ``s (n + 1)`` histories), so near the memory limit the
+        refinement may reach a grid that the same fixed request is refused.
     coherence : str or callable, optional
         ``None`` (or ``"identical"``): one profile read by every wheel. ``"independent"``,
         ``"isotropic"`` or a callable ``rho(f)``: two wheel tracks as in
