@@ -774,3 +774,61 @@ def test_a_band_between_the_bins_is_named(passage):
     assert one.f.size == 1
     with pytest.raises(ValueError, match=r"^band must be .* \(1 frequency\(ies\)\)"):
         driveby.identify_frequency(one, (0.0, spec.f[-1]))
+
+
+# ----------------------------------------------------------------- silent accepts (audit 28)
+
+
+@pytest.mark.parametrize("joints", ["x", np.nan, -1, 2.5])
+@pytest.mark.parametrize("build", [
+    lambda j: bridges.beam(**BEAM, joints=j),
+    lambda j: bridges.beam(spans=(10.0,), EI=1e9, mass_per_length=1e4, n_elements=6, joints=j),
+    lambda j: bridges.plate(**PLATE, joints=j),
+    lambda j: bridges.slab_girder(**DECK, joints=j),
+])
+def test_joints_of_the_wrong_kind_are_refused_on_one_span_too(build, joints):
+    with pytest.raises(ValueError, match="^joints must be a Joint"):
+        build(joints)
+
+
+def test_joints_with_length_and_supports_are_refused_not_ignored():
+    supports = [bridges.Support(0.0), bridges.Support(5.0), bridges.Support(10.0)]
+    with pytest.raises(ValueError, match="^joints cut the deck over the interior supports of "
+                                         r"spans="):
+        bridges.beam(**BEAM, supports=supports, joints=bridges.Joint(step=0.01))
+    # no cut asked (None per interior support, or a Joint on a single span): as before
+    one = bridges.beam(**BEAM)
+    for joints in ((None,), []):
+        kept = bridges.beam(**BEAM, supports=supports, joints=joints if joints else None)
+        assert kept.n_dof == bridges.beam(**BEAM, supports=supports).n_dof
+    assert bridges.beam(**BEAM, joints=bridges.Joint()).frequencies(3) == pytest.approx(
+        one.frequencies(3), rel=1e-12)
+
+
+@pytest.mark.parametrize("section", ["x", 3.0, {"area": 1.0}])
+def test_slab_girder_names_a_girder_section_of_the_wrong_kind_without_girders(section):
+    with pytest.raises(ValueError, match="^girder_section must be a BeamSection or a "
+                                         "GirderProfile"):
+        bridges.slab_girder(**DECK, girder_section=section)
+
+
+@pytest.mark.parametrize("defect", [
+    roughness.Bump(x=-1.0, length=0.5, height=0.01),
+    roughness.Bump(x=0.1, length=0.5, height=0.01),  # half of it before the start
+    roughness.Pothole(x=-0.1, length=0.4, depth=0.01),
+    roughness.SettlementRamp(x=2.0, length=6.0, depth=0.02),  # ramp from -4 m
+])
+def test_a_defect_before_the_road_starts_is_refused(defect):
+    road = roughness.Profiles.smooth(12.0, 0.01)
+    with pytest.raises(ValueError, match=r"starts at -?[\d.e-]+ m, before the profile's start 0 m"):
+        roughness.add_defects(road, [defect])
+
+
+def test_a_defect_from_the_road_start_on_is_added_whole():
+    road = roughness.Profiles.smooth(12.0, 0.01)
+    bump = roughness.add_defects(road, [roughness.Bump(x=0.25, length=0.5, height=0.01)])
+    assert bump.elevation.max() == pytest.approx(0.01, rel=1e-12)
+    ramp = roughness.add_defects(road, [roughness.SettlementRamp(x=6.0, length=6.0,
+                                                                 depth=0.02)])
+    assert ramp.elevation[0, 0] == pytest.approx(0.0, abs=1e-15)
+    assert ramp.elevation.min() == pytest.approx(-0.02, rel=1e-9)

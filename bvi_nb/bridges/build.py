@@ -633,6 +633,9 @@ def slab_girder(
     rigidity = np.asarray(rigidity, dtype=float)
     shear = e / (2.0 * (1.0 + nu))
 
+    if girder_section is not None and not isinstance(girder_section, BeamSection | GirderProfile):
+        raise ValueError("girder_section must be a BeamSection or a GirderProfile, got "
+                         f"{girder_section!r} ({type(girder_section).__name__})")
     girder_idx = _lines("girder_lines", girder_lines, ny + 1)
     girders: tuple[Member, ...] = ()
     if girder_idx:
@@ -645,11 +648,8 @@ def slab_girder(
             section = girder_section.beam_section(t, spacing)
             neutral_axis = girder_section.neutral_axis(t, spacing)
             depth = girder_section.depth + t
-        elif isinstance(girder_section, BeamSection):
-            section = girder_section
         else:
-            raise ValueError("girder_section must be a BeamSection or a GirderProfile, got "
-                             f"{girder_section!r} ({type(girder_section).__name__})")
+            section = girder_section
         girders = tuple(
             Member("x", j, e * section.inertia, shear * section.torsion_constant,
                    rho * section.area, rho * section.polar_inertia, e, neutral_axis, depth)

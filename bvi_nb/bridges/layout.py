@@ -80,6 +80,10 @@ def _joints(joints, n_interior: int) -> list[Joint | None]:
         return [None] * n_interior
     if isinstance(joints, Joint):
         return [joints] * n_interior
+    if isinstance(joints, str | bytes) or not isinstance(joints, Sequence | np.ndarray):
+        raise ValueError(f"joints must be a Joint (at every interior support) or a sequence of "
+                         f"one Joint or None per interior support ({n_interior}), got "
+                         f"{joints!r} ({type(joints).__name__})")
     joints = list(joints)
     if len(joints) != n_interior or not all(j is None or isinstance(j, Joint) for j in joints):
         raise ValueError(f"joints must be a Joint (at every interior support) or one Joint or "
@@ -151,7 +155,11 @@ def span_layout(*, length=None, spans=None, n_elements, supports=None, joints=No
         n_total = validation.count("n_elements", n_elements)
         counts = [max(1, round(n_total * (b - a) / total)) for a, b in zip(ends[:-1], ends[1:],
                                                                           strict=True)]
-    cuts_at = _joints(joints, len(ends) - 2) if spans is not None else [None] * (len(ends) - 2)
+    cuts_at = _joints(joints, len(ends) - 2)  # checked whenever given, even on one span
+    if spans is None and any(cut is not None for cut in cuts_at):
+        raise ValueError("joints cut the deck over the interior supports of spans=(L1, L2, "
+                         "...); with length= and supports= they would be ignored: give the "
+                         "spans instead")
     lines, cuts, sizes = [0.0], [], []
     for k, (a, b, n) in enumerate(zip(ends[:-1], ends[1:], counts, strict=True)):
         if k > 0 and cuts_at[k - 1] is not None:

@@ -241,6 +241,17 @@ class SettlementRamp:
 _DEFECTS = (Bump, Pothole, Step, JointGap, SettlementRamp)
 
 
+def _start(defect) -> float:
+    """Where a defect begins along the road [m]: the first point its elevation differs."""
+    if isinstance(defect, Bump | Pothole):
+        return float(defect.x) - 0.5 * float(defect.length)
+    if isinstance(defect, JointGap):
+        return float(defect.x) - 0.5 * float(defect.width)
+    if isinstance(defect, SettlementRamp) and defect.side == "approach":
+        return float(defect.x) - float(defect.length)
+    return float(defect.x)
+
+
 def _add_to(profile: Profiles, defects: Sequence) -> Profiles:
     x = profile.x
     dx = float(np.min(np.diff(x)))
@@ -255,6 +266,9 @@ def _add_to(profile: Profiles, defects: Sequence) -> Profiles:
             if not x[0] <= position < x[-1]:
                 raise ValueError(f"{defect!r} has a jump at {position:g} m outside the "
                                  f"profile {x[0]:g}..{x[-1]:g} m")
+        if _start(defect) < x[0] - 1e-9 * max(1.0, abs(x[0])):
+            raise ValueError(f"{defect!r} starts at {_start(defect):g} m, before the profile's "
+                             f"start {x[0]:g} m: only part of it would be added")
         r, slope = defect.part(x)
         extra += r
         extra_slope += slope
