@@ -832,3 +832,12 @@ def test_a_defect_from_the_road_start_on_is_added_whole():
                                                                  depth=0.02)])
     assert ramp.elevation[0, 0] == pytest.approx(0.0, abs=1e-15)
     assert ramp.elevation.min() == pytest.approx(-0.02, rel=1e-9)
+
+
+def test_a_csv_that_the_given_delimiter_does_not_split_names_delimiter(tmp_path):
+    path = tmp_path / "road.csv"
+    np.savetxt(path, np.c_[np.arange(0, 5, 0.5), np.zeros(10)], delimiter=",")
+    with pytest.raises(ValueError, match=r"line 2: not a row of numbers split at "
+                                         r"delimiter=';'"):
+        roughness.read_profile_csv(path, delimiter=";")
+    assert roughness.read_profile_csv(path, delimiter=",").x[-1] == pytest.approx(4.5)

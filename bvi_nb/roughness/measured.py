@@ -457,7 +457,8 @@ def _csv_rows(path: Path, delimiter: str | None) -> tuple[np.ndarray, list[int]]
             if not rows and not header_seen:
                 header_seen = True  # the one header row
                 continue
-            raise ValueError(f"{path}: line {number}: not a row of numbers: "
+            split = "" if delimiter is None else f" split at delimiter={delimiter!r}"
+            raise ValueError(f"{path}: line {number}: not a row of numbers{split}: "
                              f"{text[:60]!r}") from None
         if len(values) not in (2, 3) or (rows and len(values) != len(rows[0])):
             expect = len(rows[0]) if rows else "2 or 3"
