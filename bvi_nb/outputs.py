@@ -362,6 +362,7 @@ class ResolvedOutputs:
 
 def default_outputs(bridge, lane_y: float) -> list[Output]:
     """The default: the displacement at the middle of every span, on the lane ``y`` [m]."""
+    validation.bridge("bridge", bridge)
     return [Output("displacement", point=(x, lane_y)) for x in bridge.span_midpoints()]
 
 
@@ -382,6 +383,7 @@ def span_load_effects(bridge, line: int | None = None) -> list[Output]:
         ``Output("moment", x=...)`` [N m] (with ``line=`` on a deck): the DAF of each has
         the sign of its static extreme (sagging +, hogging -).
     """
+    validation.bridge("bridge", bridge)
     if bridge.kind == "beam":
         where = {}
     elif line is None:

@@ -197,6 +197,7 @@ def _path_length(bridge, vehicle, lane_y) -> float:
 
 def speed_parameter(bridge, speed) -> np.ndarray | float:
     """``alpha = v / (2 f_1 L)`` [-] for speed(s) ``v`` [m/s] on ``bridge``."""
+    validation.bridge("bridge", bridge)
     factor = 1.0 / (2.0 * float(bridge.frequencies(1)[0]) * float(bridge.length))
     return np.asarray(speed, dtype=float) * factor
 

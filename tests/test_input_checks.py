@@ -1,9 +1,14 @@
 """Inputs checked at the door (issue 28): each bad call of the issue's list refused with a
-``ValueError`` that names the argument, and each borderline valid call accepted with the
-right numbers.
+``ValueError`` (a ``TypeError`` for an object of the wrong class: a bridge, a signal, a
+spectrum) that names the argument, and each borderline valid call accepted with the right
+numbers.
 
 The modules here: bridge builders, damping laws and Bridge methods, PSDs, profiles and
-tracks, fitting, fractiles, ``paper.calibrate_span`` and ``montecarlo.load``.
+tracks, fitting, fractiles, ``paper.calibrate_span`` and ``montecarlo.load``; then (the
+audit of issue 28) every entry point that takes a bridge, the sweeps' own arguments, the
+drive-by functions, the measured-profile readers, the IRI of plain arrays, the codes'
+exceedance, and the inputs that were accepted and ignored (joints, girder sections,
+defects before the road).
 """
 
 import re
@@ -551,7 +556,8 @@ def test_a_sweep_refuses_a_callback_that_cannot_be_called_before_any_work(name):
 
 
 def _entry_points():
-    from bvi_nb import moments, simulate, sweep, vehicles
+    from bvi_nb import driveby, moments, outputs, simulate, sweep, vehicles
+    from bvi_nb.outputs import Output
 
     car, psd = vehicles.Oscillator(1e4, 1e4, 1e6), roughness.honda("good")
     return {
@@ -561,6 +567,13 @@ def _entry_points():
         "response_statistics": lambda b: moments.response_statistics(b, car, psd, speed=20.0),
         "speed_sweep": lambda b: sweep.speed_sweep(b, car, psd, [20.0], n_samples=2, seed=0),
         "exact_sd_sweep": lambda b: sweep.exact_sd_sweep(b, car, psd, [20.0]),
+        "speed_parameter": lambda b: sweep.speed_parameter(b, 20.0),
+        "path_length": lambda b: simulate.path_length(b, car),
+        "influence_line": lambda b: simulate.influence_line(b, Output("moment", x=5.0), [1.0]),
+        "default_outputs": lambda b: outputs.default_outputs(b, None),
+        "span_load_effects": lambda b: outputs.span_load_effects(b),
+        "campaign": lambda b: driveby.campaign(b, car, speeds=(5.0, 10.0), n_passes=1,
+                                               band=(1.0, 2.0)),
     }
 
 

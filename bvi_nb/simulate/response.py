@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import validation
 from ..bridges.effects import in_element_lines, support_shape_rows
 from ..outputs import ResolvedOutputs
 from ..outputs import resolve as _resolve
@@ -80,6 +81,7 @@ def influence_line(bridge, output, x, *, lane_y: float | None = None) -> np.ndar
     lane_y : float, optional
         Transverse position of the load [m] (ignored on a beam).
     """
+    validation.bridge("bridge", bridge)
     rows = _resolve(bridge, [output] if not isinstance(output, list) else output)
     x = np.atleast_1d(np.asarray(x, dtype=float)).ravel()
     y = np.full(x.size, 0.5 * bridge.width if lane_y is None else float(lane_y))

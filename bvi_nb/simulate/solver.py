@@ -43,6 +43,7 @@ def path_length(bridge, vehicle, *, lane_y: float | None = None, approach: float
     travelled in ``free_time``). A roughness profile must be at least this long
     (:func:`crossing` reads it from ``profile.x[0]``).
     """
+    validation.bridge("bridge", bridge)
     places = placements(vehicle, lane_y, bridge)
     rear, front = rear_start(places, approach), front_start(places, approach)
     exit_length = front - rear
