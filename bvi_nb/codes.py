@@ -252,7 +252,7 @@ def _checked_inputs(frequency, span, n_axles, roughness, distance_to_joint, axle
         "distance_to_joint": None if distance_to_joint is None else validation.non_negative(
             "distance_to_joint", distance_to_joint, "m"),
     }
-    if roughness is not None and roughness not in ROUGHNESS:
+    if roughness is not None and (not isinstance(roughness, str) or roughness not in ROUGHNESS):
         raise ValueError(f"roughness must be one of {list(ROUGHNESS)}, got {roughness!r}")
     out["roughness"] = roughness
     if not isinstance(axles_1_to_3, bool | np.bool_):
@@ -440,6 +440,8 @@ class Exceedance:
 def _daf_samples(result: object, output_labels: Sequence[str] | None):
     """The DAF samples (n_samples, n_outputs) and labels of a result, checked."""
     labels = getattr(result, "output_labels", None) if output_labels is None else output_labels
+    if labels is not None:
+        validation.labels("output_labels", labels)
     raw = getattr(result, "daf", result)
     try:
         daf = np.asarray(raw, dtype=float)

@@ -361,6 +361,7 @@ class ResolvedOutputs:
 
 def default_outputs(bridge, lane_y: float) -> list[Output]:
     """The default: the displacement at the middle of every span, on the lane ``y`` [m]."""
+    validation.bridge("bridge", bridge)
     return [Output("displacement", point=(x, lane_y)) for x in bridge.span_midpoints()]
 
 
@@ -381,6 +382,7 @@ def span_load_effects(bridge, line: int | None = None) -> list[Output]:
         ``Output("moment", x=...)`` [N m] (with ``line=`` on a deck): the DAF of each has
         the sign of its static extreme (sagging +, hogging -).
     """
+    validation.bridge("bridge", bridge)
     if bridge.kind == "beam":
         where = {}
     elif line is None:
@@ -401,7 +403,7 @@ def _node_numbers(nodes) -> list[int]:
     values = [nodes] if np.ndim(nodes) == 0 else list(np.asarray(nodes, dtype=object))
     if not values:
         raise ValueError("nodes is empty: give node numbers, or None for the default output")
-    return [validation.count("node number", k) for k in values]
+    return [validation.count("nodes: node number", k) for k in values]
 
 
 def _points(points) -> list[tuple[float, float]]:
@@ -417,7 +419,7 @@ def _points(points) -> list[tuple[float, float]]:
         coords = [point] if np.ndim(point) == 0 else list(np.asarray(point, dtype=object))
         if not 1 <= len(coords) <= 2:
             raise ValueError(f"each output point must be (x, y) in m, got {point!r}")
-        coords = [validation.real("output point coordinate", c, "m") for c in coords]
+        coords = [validation.real("points: output point coordinate", c, "m") for c in coords]
         out.append((coords[0], coords[1] if len(coords) == 2 else 0.0))
     return out
 

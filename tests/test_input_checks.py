@@ -1,9 +1,14 @@
 """Inputs checked at the door (issue 28): each bad call of the issue's list refused with a
-``ValueError`` that names the argument, and each borderline valid call accepted with the
-right numbers.
+``ValueError`` (a ``TypeError`` for an object of the wrong class: a bridge, a signal, a
+spectrum) that names the argument, and each borderline valid call accepted with the right
+numbers.
 
 The modules here: bridge builders, damping laws and Bridge methods, PSDs, profiles and
-tracks, fitting, fractiles, ``paper.calibrate_span`` and ``montecarlo.load``.
+tracks, fitting, fractiles, ``paper.calibrate_span`` and ``montecarlo.load``; then (the
+audit of issue 28) every entry point that takes a bridge, the sweeps' own arguments, the
+drive-by functions, the measured-profile readers, the IRI of plain arrays, the codes'
+exceedance, and the inputs that were accepted and ignored (joints, girder sections,
+defects before the road).
 """
 
 import re
@@ -104,7 +109,7 @@ def test_an_orthotropic_rigidity_is_accepted_as_given():
 
 @pytest.mark.parametrize("k", [np.nan, None, "3", 2.5, 0, 8, True])
 def test_node_xy_names_the_node_number(k):
-    with pytest.raises(ValueError, match="^node number must be an integer"):
+    with pytest.raises(ValueError, match="^k: node number must be an integer"):
         bridges.beam(**BEAM).node_xy(k)
 
 
@@ -462,7 +467,6 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
 
 
 @pytest.mark.parametrize("make, match", [
-    (lambda: bridges.classify_mode(None, 0), "^model must be a bvi_nb.bridges.Bridge"),
     (lambda: bridges.classify_mode(bridges.beam(**BEAM), 0.5), "^index must be an integer"),
     (lambda: bridges.classify_mode(bridges.beam(**BEAM), 12), "^index must be an integer "
                                                               "between 0 and 11"),
@@ -476,7 +480,7 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
     (lambda: PSD(1j), "^f must be an array of real numbers in cycle/m"),
     (lambda: PSD.circular({}), "^omega must be an array"),
     (lambda: PSD.gd0(0.0), "^n0 must be > 0"),
-    (lambda: roughness.iso_class_of(None), r"^Gd\(n0\) must be a real number"),
+    (lambda: roughness.iso_class_of(None), "^gd0 must be a real number"),
     (lambda: roughness.sample_tracks(PSD, track=1.8, start=0.5, **TRACKS), "^start must be"),
     (lambda: fitting.tied_models(None), "^comparison must be a FitComparison"),
     (lambda: fractiles.daf_fractiles(_dafs(), output_labels=3), "^output_labels must be a seq"),
@@ -484,7 +488,6 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
                                                "needs at least 10 samples; daf has 5"),
     (lambda: paper.deck(refinement=np.inf), "^refinement must be an integer"),
     (lambda: paper.deck(diaphragm=None), "^diaphragm must be a BeamSection"),
-    (lambda: paper.with_damping(None), "^model must be a bvi_nb.bridges.Bridge"),
     (lambda: paper.bridge(damping=np.nan), r"^damping, a second frequency f2 \[Hz\], must exceed"),
     (lambda: paper.bridge(damping=2.5), r"^damping, a second frequency f2 \[Hz\], must exceed "
                                         r"the first 3.45 Hz"),
@@ -492,6 +495,17 @@ def test_validation_messages_name_the_value_and_what_is_allowed():
 def test_more_public_calls_name_their_arguments(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+@pytest.mark.parametrize("call", [
+    lambda m: bridges.classify_mode(m, 0),
+    lambda m: paper.with_damping(m),
+    lambda m: bridges.rayleigh_at_modes(m, (0.02, 0.02), (1, 2)),
+])
+@pytest.mark.parametrize("value", [None, "x", np.nan, -1])
+def test_a_model_that_is_not_a_bridge_is_a_type_error_naming_model(call, value):
+    with pytest.raises(TypeError, match="^model must be a bvi_nb.bridges.Bridge, got "):
+        call(value)
 
 
 def test_save_names_path_and_overwrite(tmp_path):
@@ -536,3 +550,307 @@ def test_a_sweep_refuses_a_callback_that_cannot_be_called_before_any_work(name):
     with pytest.raises(ValueError, match="^callback must be None or a callable"):
         getattr(sweep, name)(bridges.beam(**BEAM), vehicles.MovingForce(1e5),
                              roughness.honda("good"), [10.0], callback=5, **keywords)
+
+
+# ----------------------------------------------------------------- a bridge at every entry point
+
+
+def _entry_points():
+    from bvi_nb import driveby, moments, outputs, simulate, sweep, vehicles
+    from bvi_nb.outputs import Output
+
+    car, psd = vehicles.Oscillator(1e4, 1e4, 1e6), roughness.honda("good")
+    return {
+        "crossing": lambda b: simulate.crossing(b, car, speed=20.0),
+        "montecarlo.run": lambda b: montecarlo.run(b, car, psd, n_samples=2, seed=0,
+                                                   speed=20.0),
+        "response_statistics": lambda b: moments.response_statistics(b, car, psd, speed=20.0),
+        "speed_sweep": lambda b: sweep.speed_sweep(b, car, psd, [20.0], n_samples=2, seed=0),
+        "exact_sd_sweep": lambda b: sweep.exact_sd_sweep(b, car, psd, [20.0]),
+        "speed_parameter": lambda b: sweep.speed_parameter(b, 20.0),
+        "path_length": lambda b: simulate.path_length(b, car),
+        "influence_line": lambda b: simulate.influence_line(b, Output("moment", x=5.0), [1.0]),
+        "default_outputs": lambda b: outputs.default_outputs(b, None),
+        "span_load_effects": lambda b: outputs.span_load_effects(b),
+        "campaign": lambda b: driveby.campaign(b, car, speeds=(5.0, 10.0), n_passes=1,
+                                               band=(1.0, 2.0)),
+    }
+
+
+@pytest.mark.parametrize("entry", list(_entry_points()))
+@pytest.mark.parametrize("value", [None, "x", np.nan, -1])
+def test_every_entry_point_names_a_bridge_that_is_not_one(entry, value):
+    with pytest.raises(TypeError, match="^bridge must be a bvi_nb.bridges.Bridge, got "):
+        _entry_points()[entry](value)
+
+
+def test_the_bridge_check_knows_where_the_class_lives():
+    """:func:`validation.bridge` finds the class by name (it cannot import it): the name
+    must be the class's, and a subclass passes as ``isinstance`` would let it."""
+    assert validation.BRIDGE_CLASS == (bridges.Bridge.__module__, bridges.Bridge.__qualname__)
+    beam = bridges.beam(**BEAM)
+    assert validation.bridge("bridge", beam) is beam
+
+    class Mine(bridges.Bridge):
+        pass
+
+    mine = object.__new__(Mine)
+    assert validation.bridge("bridge", mine) is mine
+
+
+# ----------------------------------------------------------------- the sweeps' own arguments
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(n_samples="x"), "^n_samples must be an integer, got 'x'"),
+    (dict(n_samples=np.nan), "^n_samples must be an integer, got nan"),
+    (dict(n_samples=2.5), "^n_samples must be an integer, got 2.5"),
+    (dict(n_samples=-1), "^n_samples must be an integer >= 0, got -1"),
+    (dict(lane_y="x"), "^lane_y must be a real number in m, got 'x'"),
+    (dict(lane_y=np.nan), "^lane_y must be finite"),
+    (dict(n_modes=2.7), "^n_modes must be an integer, got 2.7"),
+])
+def test_speed_sweep_names_its_arguments_before_any_work(kwargs, match):
+    from bvi_nb import sweep, vehicles
+
+    args = dict(n_samples=2, seed=0) | kwargs
+    with pytest.raises(ValueError, match=match):
+        sweep.speed_sweep(bridges.beam(**BEAM), vehicles.MovingForce(1e5),
+                          roughness.honda("good"), [10.0], **args)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(lane_y="x"), "^lane_y must be a real number in m, got 'x'"),
+    (dict(n_modes=2.7), "^n_modes must be an integer, got 2.7"),
+    (dict(n_modes=3, nodes=[5.7]), "^nodes: node number must be an integer, got 5.7"),
+])
+def test_exact_sd_sweep_names_its_arguments_before_any_work(kwargs, match):
+    from bvi_nb import sweep, vehicles
+
+    with pytest.raises(ValueError, match=match):
+        sweep.exact_sd_sweep(bridges.beam(**BEAM), vehicles.MovingForce(1e5),
+                             roughness.honda("good"), [10.0], **kwargs)
+
+
+def test_speed_sweep_accepts_integral_counts_and_numpy_lanes():
+    from bvi_nb import sweep, vehicles
+
+    beam, force = bridges.beam(**BEAM), vehicles.MovingForce(1e5)
+    ref = sweep.speed_sweep(beam, force, None, [10.0], n_samples=0, seed=0, n_modes=3)
+    res = sweep.speed_sweep(beam, force, None, [10.0], n_samples=np.float64(0.0), seed=0,
+                            n_modes=3.0, lane_y=np.float64(0.0))
+    assert res.n_samples == 0
+    np.testing.assert_array_equal(res.smooth_daf, ref.smooth_daf)
+
+
+@pytest.mark.parametrize("alpha", ["x", None, [0.1, "a"], np.nan])
+def test_fryba_daf_names_alpha(alpha):
+    from bvi_nb import sweep
+
+    with pytest.raises(ValueError, match="^alpha must be"):
+        sweep.fryba_daf(alpha)
+
+
+# ----------------------------------------------------------------- this round's functions
+# (drive-by, measured profiles, IRI, code exceedance: the same standard as the rest)
+
+
+@pytest.fixture(scope="module")
+def passage():
+    from bvi_nb import simulate, vehicles
+
+    car = vehicles.Oscillator(1220.0, 0.0, 1220.0 * (2 * np.pi) ** 2)
+    return simulate.crossing(bridges.beam(25.0, 2.87e9, 2303.0, 10), car, speed=10.0,
+                             n_modes=1)
+
+
+@pytest.mark.parametrize("seed, match", [
+    (-1, "^seed must be a non-negative int, got -1"),
+    ("x", "^seed must be a non-negative int, got 'x'"),
+    (2.5, "^seed must be a non-negative int, got 2.5"),
+])
+def test_contact_point_noise_names_seed(passage, seed, match):
+    with pytest.raises(ValueError, match=match):
+        passage.contact_point_response(snr_db=20, seed=seed)
+
+
+def test_measured_names_a_signal_that_is_not_one():
+    from bvi_nb.simulate.contact_point import measured
+
+    with pytest.raises(TypeError, match="^sig must be a bvi_nb.simulate.VehicleSignal, got"):
+        measured(None, snr_db=20, seed=0)
+
+
+@pytest.mark.parametrize("value", [None, "x", 3.0])
+def test_driveby_names_arguments_of_the_wrong_kind(passage, value):
+    from bvi_nb import driveby
+
+    with pytest.raises(TypeError, match="^sig must be a bvi_nb.simulate.VehicleSignal"):
+        driveby.spectrum(value)
+    with pytest.raises(TypeError, match="^spec must be a bvi_nb.driveby.Spectrum"):
+        driveby.identify_frequency(value, (2.0, 4.0))
+    estimate = driveby.FrequencyEstimate(np.array([2.8, 2.9]), (2.0, 4.0), 0.1)
+    with pytest.raises(TypeError, match="^healthy must be a bvi_nb.driveby.FrequencyEstimate"):
+        driveby.detection_probability(value, estimate, n_passes=5)
+    with pytest.raises(TypeError, match="^damaged must be a bvi_nb.driveby.FrequencyEstimate"):
+        driveby.detection_probability(estimate, value, n_passes=5)
+
+
+@pytest.mark.parametrize("window", [None, 3, "nonsense", ("tukey", 0.5)])
+def test_spectrum_names_window(passage, window):
+    from bvi_nb import driveby
+
+    with pytest.raises(ValueError, match="^window must be the name of a scipy.signal window"):
+        driveby.spectrum(passage.vehicle_response(0), window=window)
+
+
+@pytest.mark.parametrize("band", [None, "ab", (2.0,), (2.0, np.nan), (4.0, 2.0), (-1.0, 2.0),
+                                  (2.0, 3.0, 4.0)])
+def test_spectrum_and_identify_frequency_name_band(passage, band):
+    from bvi_nb import driveby
+
+    sig = passage.vehicle_response(0)
+    if band is not None:  # None is spectrum's default: no band
+        with pytest.raises(ValueError, match="^band must"):
+            driveby.spectrum(sig, band=band)
+    with pytest.raises(ValueError, match="^band must"):
+        driveby.identify_frequency(driveby.spectrum(sig), band)
+
+
+def test_a_good_window_and_band_give_the_same_numbers_as_before(passage):
+    """The checks let through what scipy took: the same PSD as scipy.signal.welch."""
+    from scipy import signal as sps
+
+    from bvi_nb import driveby
+
+    sig = passage.vehicle_response(0)
+    spec = driveby.spectrum(sig, window="hamming", band=(1, 5))
+    f, p = sps.welch(sig.values, fs=sig.sampling_rate, window="hamming",
+                     nperseg=sig.values.shape[1], noverlap=sig.values.shape[1] // 2,
+                     nfft=8 * sig.values.shape[1], detrend="linear", axis=1)
+    keep = (f >= 1) & (f <= 5)
+    np.testing.assert_array_equal(spec.psd, p[:, keep])
+
+
+@pytest.mark.parametrize("call", [roughness.read_profile_csv, roughness.read_erd])
+@pytest.mark.parametrize("path", [None, 3, ""])
+def test_measured_profile_readers_name_path(call, path):
+    with pytest.raises(ValueError, match="^path must be a file name"):
+        call(path)
+
+
+@pytest.mark.parametrize("x, elevation, match", [
+    (np.linspace(0, 10, 11), "x", "^elevation must be an array of real numbers in m"),
+    (np.linspace(0, 10, 11), None, "^elevation must be an array"),
+    ("x", np.zeros(11), "^x must be an array of real numbers in m"),
+    ([0.0, "a"], np.zeros(2), "^x must be an array"),
+])
+def test_iri_from_elevation_names_its_arrays(x, elevation, match):
+    from bvi_nb import iri
+
+    with pytest.raises(ValueError, match=match):
+        iri.iri_from_elevation(x, elevation)
+
+
+@pytest.mark.parametrize("labels", [-1, "x", 2.5, {"a": 1}])
+def test_exceedance_names_output_labels(labels):
+    from bvi_nb import codes
+
+    with pytest.raises(ValueError, match="^output_labels must be a sequence of labels"):
+        codes.exceedance(_dafs(), "aashto-lrfd", fit=False, output_labels=labels)
+    for given, labels in ((None, ("output 0",)), (np.array(["mid"]), ("mid",))):
+        assert codes.exceedance(_dafs(), "aashto-lrfd", fit=False,
+                                output_labels=given).output_labels == labels
+
+
+@pytest.mark.parametrize("roughness_", [[1.0, 2.0], {}, 1.2, "poor"])
+def test_dynamic_allowance_names_roughness_of_any_kind(roughness_):
+    """Found by tests/test_properties.py: a list gave "unhashable type: 'list'"."""
+    from bvi_nb import codes
+
+    with pytest.raises(ValueError, match="^roughness must be one of"):
+        codes.dynamic_allowance("en1991-2-fatigue", limit_state="fatigue", roughness=roughness_)
+
+
+def test_a_band_between_the_bins_is_named(passage):
+    """Found by tests/test_properties.py: spectrum returned no frequencies, and
+    identify_frequency then failed with an IndexError while writing its message."""
+    from bvi_nb import driveby
+
+    sig = passage.vehicle_response(0)
+    spec = driveby.spectrum(sig, pad=1)
+    step = spec.f[1] - spec.f[0]
+    between = (spec.f[3] + 0.25 * step, spec.f[3] + 0.5 * step)
+    with pytest.raises(ValueError, match="^band must hold at least one frequency"):
+        driveby.spectrum(sig, pad=1, band=between)
+    one = driveby.spectrum(sig, pad=1, band=(spec.f[3] - 0.25 * step, spec.f[3] + 0.25 * step))
+    assert one.f.size == 1
+    with pytest.raises(ValueError, match=r"^band must be .* \(1 frequency\(ies\)\)"):
+        driveby.identify_frequency(one, (0.0, spec.f[-1]))
+
+
+# ----------------------------------------------------------------- silent accepts (audit 28)
+
+
+@pytest.mark.parametrize("joints", ["x", np.nan, -1, 2.5])
+@pytest.mark.parametrize("build", [
+    lambda j: bridges.beam(**BEAM, joints=j),
+    lambda j: bridges.beam(spans=(10.0,), EI=1e9, mass_per_length=1e4, n_elements=6, joints=j),
+    lambda j: bridges.plate(**PLATE, joints=j),
+    lambda j: bridges.slab_girder(**DECK, joints=j),
+])
+def test_joints_of_the_wrong_kind_are_refused_on_one_span_too(build, joints):
+    with pytest.raises(ValueError, match="^joints must be a Joint"):
+        build(joints)
+
+
+def test_joints_with_length_and_supports_are_refused_not_ignored():
+    supports = [bridges.Support(0.0), bridges.Support(5.0), bridges.Support(10.0)]
+    with pytest.raises(ValueError, match="^joints cut the deck over the interior supports of "
+                                         r"spans="):
+        bridges.beam(**BEAM, supports=supports, joints=bridges.Joint(step=0.01))
+    # no cut asked (None per interior support, or a Joint on a single span): as before
+    one = bridges.beam(**BEAM)
+    for joints in ((None,), []):
+        kept = bridges.beam(**BEAM, supports=supports, joints=joints if joints else None)
+        assert kept.n_dof == bridges.beam(**BEAM, supports=supports).n_dof
+    assert bridges.beam(**BEAM, joints=bridges.Joint()).frequencies(3) == pytest.approx(
+        one.frequencies(3), rel=1e-12)
+
+
+@pytest.mark.parametrize("section", ["x", 3.0, {"area": 1.0}])
+def test_slab_girder_names_a_girder_section_of_the_wrong_kind_without_girders(section):
+    with pytest.raises(ValueError, match="^girder_section must be a BeamSection or a "
+                                         "GirderProfile"):
+        bridges.slab_girder(**DECK, girder_section=section)
+
+
+@pytest.mark.parametrize("defect", [
+    roughness.Bump(x=-1.0, length=0.5, height=0.01),
+    roughness.Bump(x=0.1, length=0.5, height=0.01),  # half of it before the start
+    roughness.Pothole(x=-0.1, length=0.4, depth=0.01),
+    roughness.SettlementRamp(x=2.0, length=6.0, depth=0.02),  # ramp from -4 m
+])
+def test_a_defect_before_the_road_starts_is_refused(defect):
+    road = roughness.Profiles.smooth(12.0, 0.01)
+    with pytest.raises(ValueError, match=r"starts at -?[\d.e-]+ m, before the profile's start 0 m"):
+        roughness.add_defects(road, [defect])
+
+
+def test_a_defect_from_the_road_start_on_is_added_whole():
+    road = roughness.Profiles.smooth(12.0, 0.01)
+    bump = roughness.add_defects(road, [roughness.Bump(x=0.25, length=0.5, height=0.01)])
+    assert bump.elevation.max() == pytest.approx(0.01, rel=1e-12)
+    ramp = roughness.add_defects(road, [roughness.SettlementRamp(x=6.0, length=6.0,
+                                                                 depth=0.02)])
+    assert ramp.elevation[0, 0] == pytest.approx(0.0, abs=1e-15)
+    assert ramp.elevation.min() == pytest.approx(-0.02, rel=1e-9)
+
+
+def test_a_csv_that_the_given_delimiter_does_not_split_names_delimiter(tmp_path):
+    path = tmp_path / "road.csv"
+    np.savetxt(path, np.c_[np.arange(0, 5, 0.5), np.zeros(10)], delimiter=",")
+    with pytest.raises(ValueError, match=r"line 2: not a row of numbers split at "
+                                         r"delimiter=';'"):
+        roughness.read_profile_csv(path, delimiter=";")
+    assert roughness.read_profile_csv(path, delimiter=",").x[-1] == pytest.approx(4.5)

@@ -102,8 +102,7 @@ def rayleigh_at_modes(model: Bridge, ratios: tuple[float, float], modes: tuple[i
         the same frequency (a chain of equal spans) and the same ratio, the upper one
         moves up to the next distinct frequency.
     """
-    if not isinstance(model, Bridge):
-        raise ValueError(f"model must be a bvi_nb.bridges.Bridge, got {type(model).__name__}")
+    validation.bridge("model", model)
     (r1, r2), (m1, m2) = _damping_inputs(ratios, modes)
     if max(m1, m2) > model.n_dof:
         raise ValueError(
@@ -634,6 +633,9 @@ def slab_girder(
     rigidity = np.asarray(rigidity, dtype=float)
     shear = e / (2.0 * (1.0 + nu))
 
+    if girder_section is not None and not isinstance(girder_section, BeamSection | GirderProfile):
+        raise ValueError("girder_section must be a BeamSection or a GirderProfile, got "
+                         f"{girder_section!r} ({type(girder_section).__name__})")
     girder_idx = _lines("girder_lines", girder_lines, ny + 1)
     girders: tuple[Member, ...] = ()
     if girder_idx:
@@ -646,11 +648,8 @@ def slab_girder(
             section = girder_section.beam_section(t, spacing)
             neutral_axis = girder_section.neutral_axis(t, spacing)
             depth = girder_section.depth + t
-        elif isinstance(girder_section, BeamSection):
-            section = girder_section
         else:
-            raise ValueError("girder_section must be a BeamSection or a GirderProfile, got "
-                             f"{girder_section!r} ({type(girder_section).__name__})")
+            section = girder_section
         girders = tuple(
             Member("x", j, e * section.inertia, shear * section.torsion_constant,
                    rho * section.area, rho * section.polar_inertia, e, neutral_axis, depth)

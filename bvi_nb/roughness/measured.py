@@ -313,7 +313,7 @@ def read_erd(path: str | os.PathLike, *, channels=None, track: float = DEFAULT_T
     Profiles or TrackProfiles
         Positions and elevations in m; slopes by :func:`profiles_from_elevation`.
     """
-    path = Path(path)
+    path = Path(validation.file_path("path", path))
     if byteorder not in ("little", "big"):
         raise ValueError(f"byteorder must be 'little' or 'big', got {byteorder!r}")
     track = validation.positive("track", track, "m")
@@ -412,7 +412,7 @@ def write_erd(path: str | os.PathLike, profiles: Profiles | TrackProfiles, *,
     Path
         The header file.
     """
-    path = Path(path)
+    path = Path(validation.file_path("path", path))
     if byteorder not in ("little", "big"):
         raise ValueError(f"byteorder must be 'little' or 'big', got {byteorder!r}")
     if not isinstance(binary, bool | np.bool_):
@@ -457,7 +457,8 @@ def _csv_rows(path: Path, delimiter: str | None) -> tuple[np.ndarray, list[int]]
             if not rows and not header_seen:
                 header_seen = True  # the one header row
                 continue
-            raise ValueError(f"{path}: line {number}: not a row of numbers: "
+            split = "" if delimiter is None else f" split at delimiter={delimiter!r}"
+            raise ValueError(f"{path}: line {number}: not a row of numbers{split}: "
                              f"{text[:60]!r}") from None
         if len(values) not in (2, 3) or (rows and len(values) != len(rows[0])):
             expect = len(rows[0]) if rows else "2 or 3"
@@ -500,7 +501,7 @@ def read_profile_csv(path: str | os.PathLike, *, units: str = "m", x_units: str 
     Profiles or TrackProfiles
         In m, slopes by :func:`profiles_from_elevation`.
     """
-    path = Path(path)
+    path = Path(validation.file_path("path", path))
     scale, x_scale = _unit_scale("units", units), _unit_scale("x_units", x_units)
     track = validation.positive("track", track, "m")
     if delimiter is not None and (not isinstance(delimiter, str) or not delimiter):

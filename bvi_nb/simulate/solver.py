@@ -43,6 +43,7 @@ def path_length(bridge, vehicle, *, lane_y: float | None = None, approach: float
     travelled in ``free_time``). A roughness profile must be at least this long
     (:func:`crossing` reads it from ``profile.x[0]``).
     """
+    validation.bridge("bridge", bridge)
     places = placements(vehicle, lane_y, bridge)
     rear, front = rear_start(places, approach), front_start(places, approach)
     exit_length = front - rear
@@ -277,8 +278,7 @@ def check_wheels_on_deck(bridge, places: list[Placement]) -> None:
 
 def _checked_inputs(bridge, vehicle, opts: CrossingOptions, profile) -> list[Placement]:
     """Refuse bad arguments before any heavy work; return the placed vehicles."""
-    if not (hasattr(bridge, "shape_rows") and hasattr(bridge, "modes")):
-        raise ValueError(f"bridge must be a bvi_nb.bridges.Bridge, got {bridge!r}")
+    validation.bridge("bridge", bridge)
     _check_vehicle_entries(vehicle)
     places = placements(vehicle, opts.lane_y, bridge)
     check_wheels_on_deck(bridge, places)
