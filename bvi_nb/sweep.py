@@ -217,6 +217,7 @@ def speed_sweep(
     progress: bool = False,
     callback=None,
     static_correction: bool | None = None,
+    outputs=None,
 ) -> SpeedSweep:
     """Mean and smooth-surface DAF at each node for a range of speeds.
 
@@ -254,6 +255,9 @@ def speed_sweep(
         FE model's does; without it the truncated modes' static deflection is missing from
         the numerator while the DAF's denominator is the full model's (a DAF below 1 at
         midspan at low speed). No effect with ``n_modes=None``.
+    outputs : list of Output, optional
+        What to record instead of ``nodes`` (:class:`bvi_nb.outputs.Output`: moments,
+        shears, reactions, ...), as for :func:`bvi_nb.simulate.crossing`.
 
     Returns
     -------
@@ -294,7 +298,7 @@ def speed_sweep(
             if profiles is not None:
                 dt = default_dt(bridge, vehicle, speed=float(v), lane_y=lane_y, f_road=psd.f_max)
             res = crossing(bridge, vehicle, speed=float(v), lane_y=lane_y, profile=profiles,
-                           dt=dt, n_modes=n_modes, nodes=nodes,
+                           dt=dt, n_modes=n_modes, nodes=nodes, outputs=outputs,
                            static_correction=static_correction)
             daf = res.daf()
             if mean is None:
@@ -373,14 +377,15 @@ def _lane(lane_y) -> float | None:
 def exact_sd_sweep(bridge, vehicle, psd, speeds: Sequence[float], *,
                    n_modes: int | None = 40, nodes: Sequence[int] | None = None,
                    lane_y: float | None = None, dx: float = 0.05, rtol: float = 1e-3,
-                   callback=None, static_correction: bool | None = None) -> ExactSDSweep:
+                   callback=None, static_correction: bool | None = None,
+                   outputs=None) -> ExactSDSweep:
     """The peak of the exact response SD at each output against speed (no sampling).
 
     One :func:`bvi_nb.moments.response_statistics` per speed (its own converged frequency
     grid, the default time step for the PSD's cut-off), so the curve has no sampling noise.
     ``nodes``, ``lane_y`` and ``n_modes`` default as for :func:`speed_sweep`; ``dx`` [m]
     and ``rtol`` as for ``response_statistics``; ``callback(done, total)`` after each speed;
-    ``static_correction`` as for :func:`speed_sweep`.
+    ``static_correction`` and ``outputs`` as for :func:`speed_sweep`.
     """
     validation.bridge("bridge", bridge)
     _check_callback(callback)
@@ -391,8 +396,8 @@ def exact_sd_sweep(bridge, vehicle, psd, speeds: Sequence[float], *,
     peak, ratio, smooth, marches, labels = [], [], [], [], ()
     for i, v in enumerate(speeds):
         st = response_statistics(bridge, vehicle, psd, speed=float(v), lane_y=lane_y,
-                                 nodes=nodes, n_modes=n_modes, dx=dx, rtol=rtol,
-                                 static_correction=static_correction)
+                                 nodes=nodes, outputs=outputs, n_modes=n_modes, dx=dx,
+                                 rtol=rtol, static_correction=static_correction)
         static_peak = np.max(np.abs(st.static), axis=0)
         peak.append(st.std_peak())
         ratio.append(st.std_peak() / static_peak)

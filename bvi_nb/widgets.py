@@ -566,9 +566,9 @@ class Explorer:
         raise ValueError(f"unknown vehicle {name!r}")
 
     def outputs(self, state: dict | None = None) -> dict:
-        """Where the crossing and the Monte Carlo record, as their keywords: the deflection
-        at the output nodes (``nodes=``), or the bending moment [N m] there (``outputs=``:
-        the beam's, or on a deck the girder's nearest each node)."""
+        """Where the crossing, the Monte Carlo and the sweeps record, as their keywords: the
+        deflection at the output nodes (``nodes=``), or the bending moment [N m] there
+        (``outputs=``: the beam's, or on a deck the girder's nearest each node)."""
         s = self.state() if state is None else state
         if s.get("output", "displacement") == "displacement":
             return {"nodes": self.nodes}
@@ -814,7 +814,7 @@ class Explorer:
             n = int(self.controls["sweep_samples"].value) if psd is not None else 0
             self.sweep_text.value = "sweeping ..."
             return sweep.speed_sweep(self.bridge, veh, psd, self.sweep_speeds(), n_samples=n,
-                                     seed=s["seed"], n_modes=self.n_modes, nodes=self.nodes,
+                                     seed=s["seed"], n_modes=self.n_modes, **self.outputs(s),
                                      lane_y=s["lane_y"], dx=self.dx, progress=self.progress,
                                      static_correction=self.static_correction)
 
@@ -844,7 +844,7 @@ class Explorer:
                                  "responses); choose the linear contact")
             self.sweep_text.value = "exact SD sweep ..."
             return sweep.exact_sd_sweep(self.bridge, veh, psd, self.sweep_speeds(),
-                                        n_modes=self.n_modes, nodes=self.nodes,
+                                        n_modes=self.n_modes, **self.outputs(s),
                                         lane_y=s["lane_y"], dx=self.dx,
                                         static_correction=self.static_correction)
 

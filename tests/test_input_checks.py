@@ -569,6 +569,7 @@ def _entry_points():
         "exact_sd_sweep": lambda b: sweep.exact_sd_sweep(b, car, psd, [20.0]),
         "speed_parameter": lambda b: sweep.speed_parameter(b, 20.0),
         "path_length": lambda b: simulate.path_length(b, car),
+        "default_dt": lambda b: simulate.default_dt(b, car, speed=20.0),
         "influence_line": lambda b: simulate.influence_line(b, Output("moment", x=5.0), [1.0]),
         "default_outputs": lambda b: outputs.default_outputs(b, None),
         "span_load_effects": lambda b: outputs.span_load_effects(b),

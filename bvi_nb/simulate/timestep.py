@@ -189,6 +189,7 @@ def default_dt(bridge, vehicle, *, speed: float | SpeedProfile, lane_y: float | 
     largest speed over the crossing. This step always passes the bridge-mode check of
     :func:`crossing`: it is at most ``1/(20 f_exc)`` = ``1/(10 f_c)``.
     """
+    validation.bridge("bridge", bridge)
     places, motion, f_road = _motion(bridge, vehicle, speed, lane_y, f_road, approach)
     crossing_time = motion.motion_time
     dt = _default_dt(bridge, places, motion.max_speed, f_road, crossing_time)

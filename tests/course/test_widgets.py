@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from bvi_nb import montecarlo, paper
+from bvi_nb import montecarlo, paper, sweep
 from bvi_nb.simulate import march
 from bvi_nb.widgets import PAVEMENT_OPTIONS, Explorer, pavement_psd
 
@@ -293,6 +293,15 @@ def test_the_bending_moment_output_is_the_girders_on_every_tab(idle, bridge):
                             progress=False)
     np.testing.assert_array_equal(explorer.last_monte_carlo.daf, direct.daf)
     np.testing.assert_allclose(direct.daf[0], explorer.last_daf, rtol=1e-12)
+    # the speed sweep too, as sweep.speed_sweep gives it with those outputs
+    c["sweep_count"].value, c["sweep_samples"].value = 2, 2
+    assert explorer.run_speed_sweep(), explorer.last_error
+    alone = sweep.speed_sweep(bridge, paper.VEHICLE_II, paper.pavement("normal"),
+                              explorer.sweep_speeds(), n_samples=2, seed=paper.SEED,
+                              n_modes=40, outputs=moments, lane_y=c["lane_y"].value,
+                              static_correction=True)
+    np.testing.assert_array_equal(explorer.last_sweep.mean_daf, alone.mean_daf)
+    assert explorer.last_sweep.output_labels == alone.output_labels
     # and back: the deflection at the nodes, as before
     explorer.set(output="displacement")
     assert explorer.last_crossing.output_labels == ("node 10", "node 38", "node 59")
