@@ -61,11 +61,14 @@ class Term:
 
 @dataclass(frozen=True)
 class OutputRows:
-    """What an output reads: its terms, and the support nodes whose direct loads it sums
-    (``support_weights``, a reaction's; ``None`` otherwise)."""
+    """What an output reads: its terms, the support nodes whose direct loads it sums
+    (``support_weights``, a reaction's; ``None`` otherwise), and what a unit downward force
+    at ``x`` [m] adds beyond the terms (``in_element(x)`` -> (n,), per N: a beam section's
+    fixed-fixed element solution under a wheel inside its element; ``None``: nothing)."""
 
     terms: tuple[Term, ...]
     support_weights: np.ndarray | None = None
+    in_element: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -127,7 +130,13 @@ def _member_of(bridge, output: Output):
 def _bending(order: int):
     def rows(bridge, output: Output) -> OutputRows:
         m, position = _member_of(bridge, output)
-        return OutputRows((Term(0, *effects.moment_rows(bridge, m, position, order)),))
+        local = None
+        if bridge.kind == "beam" and output.x is not None:
+            name = "moment" if order == 2 else "shear"
+            def local(x, section=float(output.x)):  # noqa: E306 - one closure per output
+                return effects.in_element_value(bridge, section, x, name)
+        return OutputRows((Term(0, *effects.moment_rows(bridge, m, position, order)),),
+                          in_element=local)
     return rows
 
 
@@ -330,6 +339,8 @@ class ResolvedOutputs:
         The support nodes' direct loads each output sums (reactions).
     static, signed, load_effect : ndarray (n,) of bool
         Per output, as :class:`Quantity`.
+    in_element : tuple of callable or None
+        Per output, :attr:`OutputRows.in_element`.
     """
 
     outputs: tuple
@@ -346,6 +357,7 @@ class ResolvedOutputs:
     static: np.ndarray
     signed: np.ndarray
     load_effect: np.ndarray
+    in_element: tuple = ()
 
     def __len__(self) -> int:
         return len(self.outputs)
@@ -498,4 +510,5 @@ def resolve(bridge, outputs: Sequence[Output]) -> ResolvedOutputs:
         static_dofs=static_dofs, static_values=static_values, support_weights=direct,
         static=np.array([s.static for s in specs], dtype=bool),
         signed=np.array([s.signed for s in specs], dtype=bool),
-        load_effect=np.array([s.load_effect for s in specs], dtype=bool))
+        load_effect=np.array([s.load_effect for s in specs], dtype=bool),
+        in_element=tuple(r.in_element for r in rows))

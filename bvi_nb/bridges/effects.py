@@ -40,7 +40,8 @@ from .elements import plate as plate_element
 from .mesh import locate
 from .model import Bridge, Member
 
-__all__ = ["FIBRES", "bending_rows", "in_element_lines", "member", "member_rigidity",
+__all__ = ["FIBRES", "bending_rows", "in_element_lines", "in_element_value", "member",
+           "member_rigidity",
            "moment_rows",
            "plate_moment_rows",
            "reaction_terms",
@@ -285,32 +286,46 @@ def in_element_lines(bridge: Bridge, outputs, x: np.ndarray) -> np.ndarray:
     """The moment [N m per N] and shear [N per N] that a unit downward force at ``x`` [m]
     (n,) makes at each beam-bridge section of ``outputs`` beyond its element's nodal
     interpolation, shape (n, n_outputs): zero unless the force is strictly inside the
-    element of the section.
+    element of the section (:func:`in_element_value`). Other quantities, decks and
+    cross-beams: zero."""
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    out = np.zeros((x.size, len(outputs)))
+    if bridge.kind != "beam":
+        return out
+    for i, output in enumerate(outputs):
+        if output.quantity in ("moment", "shear") and output.x is not None:
+            out[:, i] = in_element_value(bridge, float(output.x), x, output.quantity)
+    return out
+
+
+def in_element_value(bridge: Bridge, section: float, x: np.ndarray, quantity: str
+                     ) -> np.ndarray:
+    """The moment [N m per N] (``quantity="moment"``) or shear [N per N] (``"shear"``)
+    that a unit downward force at ``x`` [m] (n,) makes at the section ``section`` [m] of a
+    beam bridge beyond its element's nodal interpolation: zero unless the force is strictly
+    inside the section's element.
 
     With the force at ``a`` from the element's left node, ``b = h - a`` and the section at
     ``s``: the fixed-fixed element's ``M(s) = -a b^2/h^2 + R s - <s - a>`` with
     ``R = b^2 (3a + b)/h^3``, and ``V(s) = R - [s > a]`` (the element's nodal
     displacements are exact for the consistent loads, so the internal forces are the
     Hermite ones plus this local solution; e.g. Przemieniecki 1968, ch. 5, fixed-end
-    forces). Other quantities, decks and cross-beams: zero.
+    forces).
     """
     x = np.atleast_1d(np.asarray(x, dtype=float))
-    out = np.zeros((x.size, len(outputs)))
-    if bridge.kind != "beam":
-        return out
-    for i, output in enumerate(outputs):
-        if output.quantity not in ("moment", "shear") or output.x is None:
-            continue
-        element, offset, size = locate(bridge.x_nodes, np.array([float(output.x)]), "x")
-        h, s = float(size[0]), float(offset[0])
-        a = x - float(bridge.x_nodes[int(element[0])])
-        inside = (a > 0.0) & (a < h)
-        a, b = a[inside], h - a[inside]
-        reaction = b**2 * (3.0 * a + b) / h**3
-        if output.quantity == "moment":
-            out[inside, i] = -a * b**2 / h**2 + reaction * s - np.maximum(s - a, 0.0)
-        else:
-            out[inside, i] = reaction - (s > a)
+    out = np.zeros(x.size)
+    element, offset, size = locate(bridge.x_nodes, np.array([section]), "x")
+    h, s = float(size[0]), float(offset[0])
+    a = x - float(bridge.x_nodes[int(element[0])])
+    inside = (a > 0.0) & (a < h)
+    a, b = a[inside], h - a[inside]
+    reaction = b**2 * (3.0 * a + b) / h**3
+    if quantity == "moment":
+        out[inside] = -a * b**2 / h**2 + reaction * s - np.maximum(s - a, 0.0)
+    elif quantity == "shear":
+        out[inside] = reaction - (s > a)
+    else:
+        raise ValueError(f"quantity must be 'moment' or 'shear', got {quantity!r}")
     return out
 
 

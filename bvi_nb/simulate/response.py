@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import validation
-from ..bridges.effects import in_element_lines, support_shape_rows
+from ..bridges.effects import support_shape_rows
 from ..outputs import ResolvedOutputs
 from ..outputs import resolve as _resolve
 from .coupling import rows_in_modes
@@ -42,8 +42,8 @@ def direct_lines(bridge, places, contacts, wheel_x: np.ndarray, rows: ResolvedOu
     """Per contact (nt, n_outputs): what a unit load at the contact adds to each output
     beyond the free dofs: the share that goes straight into the output's support nodes
     (reactions), and a beam section's in-element moment and shear
-    (:func:`~bvi_nb.bridges.effects.in_element_lines`); ``None`` when there is neither."""
-    in_element = _has_in_element(bridge, rows)
+    (:attr:`bvi_nb.outputs.OutputRows.in_element`); ``None`` when there is neither."""
+    in_element = _has_in_element(rows)
     if rows.support_weights is None and not in_element:
         return None
     length = float(bridge.length)
@@ -56,14 +56,22 @@ def direct_lines(bridge, places, contacts, wheel_x: np.ndarray, rows: ResolvedOu
             y = np.full(on.sum(), places[c.vehicle].lane_y + c.lateral)
             line[on] = support_shape_rows(bridge, x[on], y) @ rows.support_weights.T
         if in_element:
-            line += in_element_lines(bridge, rows.outputs, x)
+            line += _in_element(rows, x)
         out.append(line)
     return out
 
 
-def _has_in_element(bridge, rows: ResolvedOutputs) -> bool:
-    return bridge.kind == "beam" and any(
-        o.quantity in ("moment", "shear") for o in rows.outputs)
+def _has_in_element(rows: ResolvedOutputs) -> bool:
+    return any(f is not None for f in rows.in_element)
+
+
+def _in_element(rows: ResolvedOutputs, x: np.ndarray) -> np.ndarray:
+    """(n, n_outputs): what a unit force at ``x`` [m] adds to each output beyond its terms."""
+    out = np.zeros((np.size(x), len(rows)))
+    for i, local in enumerate(rows.in_element):
+        if local is not None:
+            out[:, i] = local(x)
+    return out
 
 
 def influence_line(bridge, output, x, *, lane_y: float | None = None) -> np.ndarray:
@@ -90,7 +98,7 @@ def influence_line(bridge, output, x, *, lane_y: float | None = None) -> np.ndar
     value = -line
     if rows.support_weights is not None:
         value = value + support_shape_rows(bridge, x, y) @ rows.support_weights.T
-    value = value + in_element_lines(bridge, rows.outputs, x)
+    value = value + _in_element(rows, x)
     value[:, ~rows.static] = np.nan
     return value[:, 0] if not isinstance(output, list) else value
 

@@ -131,3 +131,34 @@ def test_an_output_names_its_location():
     or a support, so it is refused (the issue's signature)."""
     with pytest.raises(TypeError, match="positional"):
         Output("displacement", 3)
+
+
+def test_a_new_output_quantity_is_one_entry_of_the_spec(monkeypatch):
+    """Issue 21: a quantity is one entry of outputs.QUANTITIES -- here the curvature
+    [1/m] of a beam, from the moment's rows over EI -- and the crossing, the Monte Carlo
+    and the exact statistics record it with no other change."""
+    from dataclasses import replace
+
+    from bvi_nb import outputs
+
+    beam = bridges.beam(20.0, 2.0e9, 1.0e4, 10, damping_ratio=0.02)
+    moment = outputs.QUANTITIES["moment"]
+
+    def curvature_rows(bridge, output):
+        rows = moment.rows(bridge, replace(output, quantity="moment"))
+        return outputs.OutputRows(tuple(replace(t, weights=t.weights / 2.0e9)
+                                        for t in rows.terms),
+                                  in_element=lambda x: rows.in_element(x) / 2.0e9)
+
+    monkeypatch.setitem(outputs.QUANTITIES, "curvature",
+                        replace(moment, name="curvature", unit="1/m", rows=curvature_rows))
+    pair = [Output("moment", x=8.0), Output("curvature", x=8.0)]
+    psd = roughness.HondaPSD(a=2e-6, f_max=1.5)
+    run = dict(speed=12.0, outputs=pair, n_modes=6)
+    res = simulate.crossing(beam, Oscillator(2e4, 6e4, 1.6e6), **run)
+    np.testing.assert_allclose(res.response[..., 1] * 2.0e9, res.response[..., 0], rtol=1e-12)
+    mc = montecarlo.run(beam, Oscillator(2e4, 6e4, 1.6e6), psd, n_samples=4, seed=1,
+                        progress=False, **run)
+    np.testing.assert_allclose(mc.daf[:, 1], mc.daf[:, 0], rtol=1e-12)
+    st = moments.response_statistics(beam, Oscillator(2e4, 6e4, 1.6e6), psd, **run)
+    np.testing.assert_allclose(st.std[:, 1] * 2.0e9, st.std[:, 0], rtol=1e-10)
