@@ -43,7 +43,7 @@ from ..simulate import (
     plan_crossing,
     widest_track,
 )
-from ..simulate.speed import speed_record
+from ..simulate.speed import SpeedProfile, speed_record
 from .checkpoint import resume, save_checkpoint
 from .chunks import chunk_tasks, per_sample, run_chunk, warn_tensile
 from .execution import check_executor, consume_in_order, executor_scope, progress_bar
@@ -60,7 +60,7 @@ def run(
     *,
     n_samples: int,
     seed: int,
-    speed: float | None = None,
+    speed: float | SpeedProfile | None = None,
     lane_y: float | None = None,
     nodes: Sequence[int] | None = None,
     points: Sequence[tuple[float, float]] | None = None,

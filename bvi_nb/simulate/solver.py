@@ -60,7 +60,7 @@ def crossing(
     bridge,
     vehicle,
     *,
-    speed: float | None = None,
+    speed: float | SpeedProfile | None = None,
     lane_y: float | None = None,
     profile: Profiles | TrackProfiles | None = None,
     dt: float | None = None,
