@@ -76,6 +76,7 @@ from .roughness import (
 )
 from .simulate import (
     CrossingOptions,
+    SpeedProfile,
     TensileContactWarning,
     crossing,
     crossing_options,
@@ -338,7 +339,7 @@ def response_statistics(
     vehicle,
     psd,
     *,
-    speed: float | None = None,
+    speed: float | SpeedProfile | None = None,
     lane_y: float | None = None,
     nodes: Sequence[int] | None = None,
     points: Sequence[tuple[float, float]] | None = None,
