@@ -20,6 +20,7 @@ import pytest
 
 from bvi_nb import bridges, fitting, fractiles, montecarlo, paper, roughness, validation
 from bvi_nb.montecarlo.result import MonteCarloResult
+from bvi_nb.simulate import SpeedProfile
 
 E, NU, RHO = 3e10, 0.2, 2400.0
 PLATE = dict(length=10.0, width=5.0, n_x=4, n_y=2, thickness=0.2, youngs_modulus=E,
@@ -855,3 +856,19 @@ def test_a_csv_that_the_given_delimiter_does_not_split_names_delimiter(tmp_path)
                                          r"delimiter=';'"):
         roughness.read_profile_csv(path, delimiter=";")
     assert roughness.read_profile_csv(path, delimiter=",").x[-1] == pytest.approx(4.5)
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: SpeedProfile.constant_acceleration(2.0, -1.1e-308), "^a = -1.1e-308 m/s"),
+    (lambda: SpeedProfile.braking(2.0, 5e-324), "^deceleration = 5e-324 m/s"),
+    (lambda: SpeedProfile.accelerating(1e-300, 1.0, 2.0, start=1e10), "^v0 = 1e-300 m/s"),
+])
+def test_a_speed_profile_too_long_for_a_float_names_the_argument(make, match):
+    """Found by the property test on a fresh machine: a subnormal rate made a knot at
+    t = inf, refused as 'time must hold finite numbers', naming no argument."""
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+def test_a_cruise_below_a_floats_resolution_is_no_cruise():
+    assert np.array_equal(SpeedProfile.braking(2.0, 1.0, start=5e-324).time, [0.0, 2.0])

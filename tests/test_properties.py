@@ -28,9 +28,13 @@ from bvi_nb import bridges, fitting, montecarlo, paper, roughness
 from bvi_nb.simulate import crossing
 from bvi_nb.vehicles import Oscillator
 
-FEW = settings(max_examples=6, deadline=None, database=None,
+# The same examples on every run (a test suite must not pass or fail by chance: CI once
+# drew a subnormal deceleration that no earlier run had). BVI_NB_HYPOTHESIS_RANDOM=1 explores
+# new ones, with BVI_NB_INPUT_EXAMPLES=1000 or so, when a change touches the checks.
+DERANDOMIZE = not os.environ.get("BVI_NB_HYPOTHESIS_RANDOM")
+FEW = settings(max_examples=6, deadline=None, database=None, derandomize=DERANDOMIZE,
                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-SOME = settings(max_examples=30, deadline=None, database=None)
+SOME = settings(max_examples=30, deadline=None, database=None, derandomize=DERANDOMIZE)
 
 coefficient = st.floats(1e-8, 1e-4)
 exponent = st.floats(0.5, 3.5)
@@ -153,7 +157,7 @@ def test_double_lognormal_fits_are_never_nan(n, mu1, s1, shift, s2, w, seed):
 # a PSD double precision cannot hold).
 
 INPUTS = settings(max_examples=int(os.environ.get("BVI_NB_INPUT_EXAMPLES", 150)), deadline=None,
-                  database=None,
+                  database=None, derandomize=DERANDOMIZE,
                   suppress_health_check=[HealthCheck.too_slow])
 BAD = st.sampled_from([None, "1", np.nan, np.inf, -np.inf, -1.0, 0.0, True, [1.0, 2.0], 1j,
                        {}])
@@ -415,7 +419,8 @@ def test_double_lognormal_fit_accepts_or_names_the_argument(arguments):
 # still sets the number.
 
 ROUND = settings(max_examples=int(os.environ.get("BVI_NB_INPUT_EXAMPLES", 60)), deadline=None,
-                 database=None, suppress_health_check=[HealthCheck.too_slow])
+                 database=None, derandomize=DERANDOMIZE,
+                 suppress_health_check=[HealthCheck.too_slow])
 #: A location argument left out (None) is refused by the list of locations the quantity
 #: takes ("needs exactly one location: node= or point= or x="), which names it too.
 OUTPUT_FORMS = {
@@ -518,7 +523,7 @@ def test_iri_from_elevation_accepts_or_names_the_argument(road, data):
             assert line == pytest.approx(0.0, abs=1e-9)
 
 
-SPEED_REASONS = ("final_speed must be",)
+SPEED_REASONS = ("final_speed must be", "gives a profile longer than a float can hold")
 
 
 @ROUND

@@ -81,6 +81,14 @@ def _knots(name: str, value, unit: str) -> np.ndarray:
     return out
 
 
+def _finite_time(seconds: float, name: str, value: float, unit: str) -> float:
+    """A knot time [s] of a profile, refused by the argument that makes it overflow."""
+    if not np.isfinite(seconds):
+        raise ValueError(f"{name} = {value!r} {unit} gives a profile longer than a float "
+                         f"can hold (a knot at {seconds} s); give a larger |{name}|")
+    return float(seconds)
+
+
 @dataclass(frozen=True, eq=False)
 class SpeedProfile:
     """The common speed of the vehicles over time (see the module docstring).
@@ -129,7 +137,7 @@ class SpeedProfile:
         v0 = validation.positive("v0", v0, "m/s")
         a = validation.real("a", a, "m/s^2")
         if a < 0:
-            return cls([0.0, v0 / -a], [v0, 0.0], after="hold")
+            return cls([0.0, _finite_time(v0 / -a, "a", a, "m/s^2")], [v0, 0.0], after="hold")
         return cls([0.0, 1.0], [v0, v0 + a], after="extend" if a > 0 else "hold")
 
     @classmethod
@@ -167,7 +175,8 @@ class SpeedProfile:
         if final >= v0:
             raise ValueError(f"final_speed must be below v0 = {v0:g} m/s when braking, got "
                              f"{final_speed!r}")
-        return cls._ramp(v0, rate, final, validation.non_negative("start", start, "m"))
+        return cls._ramp(v0, rate, final, validation.non_negative("start", start, "m"),
+                         "deceleration")
 
     @classmethod
     def accelerating(cls, v0: float, acceleration: float, final_speed: float, *,
@@ -185,14 +194,22 @@ class SpeedProfile:
         if v0 == 0 and start > 0:
             raise ValueError(f"start must be 0 m for a vehicle starting at rest (v0 = 0), got "
                              f"{start!r}")
-        return cls._ramp(v0, rate, final, start)
+        return cls._ramp(v0, rate, final, start, "acceleration")
 
     @classmethod
-    def _ramp(cls, v0: float, rate: float, final: float, start: float) -> SpeedProfile:
-        """Cruise at ``v0`` for ``start`` m, then change to ``final`` at ``rate`` [m/s^2]."""
-        t = [0.0] if start == 0 else [0.0, start / v0]
-        v = [v0] if start == 0 else [v0, v0]
-        return cls(t + [t[-1] + abs(final - v0) / rate], v + [final], after="hold")
+    def _ramp(cls, v0: float, rate: float, final: float, start: float,
+              rate_name: str) -> SpeedProfile:
+        """Cruise at ``v0`` for ``start`` m, then change to ``final`` at ``rate`` [m/s^2]
+        (the argument ``rate_name``)."""
+        cruise = 0.0 if start == 0 else _finite_time(start / v0, "v0", v0, "m/s")
+        t = [0.0] if cruise == 0 else [0.0, cruise]  # a start below a float's resolution: 0
+        v = [v0] if cruise == 0 else [v0, v0]
+        ramp = _finite_time(t[-1] + abs(final - v0) / rate, rate_name, rate, "m/s^2")
+        if ramp <= t[-1]:
+            raise ValueError(f"{rate_name} = {rate!r} m/s^2 changes the speed from {v0:g} to "
+                             f"{final:g} m/s in less time than a float resolves; give a "
+                             f"smaller {rate_name}")
+        return cls(t + [ramp], v + [final], after="hold")
 
     @cached_property
     def _segments(self) -> tuple[np.ndarray, np.ndarray]:
