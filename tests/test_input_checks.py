@@ -827,6 +827,13 @@ def test_slab_girder_names_a_girder_section_of_the_wrong_kind_without_girders(se
         bridges.slab_girder(**DECK, girder_section=section)
 
 
+@pytest.mark.parametrize("section", ["x", np.nan, -1.0])
+def test_slab_girder_names_a_cross_beam_section_of_the_wrong_kind_without_cross_beams(section):
+    """Found by the per-argument probe on the final main: accepted and ignored."""
+    with pytest.raises(ValueError, match="^cross_beam_section must be a BeamSection"):
+        bridges.slab_girder(**DECK, cross_beam_section=section)
+
+
 @pytest.mark.parametrize("defect", [
     roughness.Bump(x=-1.0, length=0.5, height=0.01),
     roughness.Bump(x=0.1, length=0.5, height=0.01),  # half of it before the start

@@ -636,6 +636,9 @@ def slab_girder(
     if girder_section is not None and not isinstance(girder_section, BeamSection | GirderProfile):
         raise ValueError("girder_section must be a BeamSection or a GirderProfile, got "
                          f"{girder_section!r} ({type(girder_section).__name__})")
+    if cross_beam_section is not None and not isinstance(cross_beam_section, BeamSection):
+        raise ValueError("cross_beam_section must be a BeamSection, got "
+                         f"{cross_beam_section!r} ({type(cross_beam_section).__name__})")
     girder_idx = _lines("girder_lines", girder_lines, ny + 1)
     girders: tuple[Member, ...] = ()
     if girder_idx:
