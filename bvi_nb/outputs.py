@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import KW_ONLY, dataclass
+from functools import partial
 
 import numpy as np
 
@@ -131,10 +132,9 @@ def _bending(order: int):
     def rows(bridge, output: Output) -> OutputRows:
         m, position = _member_of(bridge, output)
         local = None
-        if bridge.kind == "beam" and output.x is not None:
-            name = "moment" if order == 2 else "shear"
-            def local(x, section=float(output.x)):  # noqa: E306 - one closure per output
-                return effects.in_element_value(bridge, section, x, name)
+        if bridge.kind == "beam" and output.x is not None:  # the wheel inside the element
+            local = partial(effects.in_element_value, bridge, float(output.x),
+                            quantity="moment" if order == 2 else "shear")
         return OutputRows((Term(0, *effects.moment_rows(bridge, m, position, order)),),
                           in_element=local)
     return rows

@@ -41,10 +41,7 @@ from .mesh import locate
 from .model import Bridge, Member
 
 __all__ = ["FIBRES", "bending_rows", "in_element_lines", "in_element_value", "member",
-           "member_rigidity",
-           "moment_rows",
-           "plate_moment_rows",
-           "reaction_terms",
+           "member_rigidity", "moment_rows", "plate_moment_rows", "reaction_terms",
            "strain_rows", "support_nodes", "support_shape_rows"]
 
 #: Named fibres of a girder section: the soffit and the top of the slab.
