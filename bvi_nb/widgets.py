@@ -7,8 +7,9 @@
 Changing a control recomputes one crossing on the **modal** model (``n_modes`` modes,
 default 40, with the static correction of the modes left out) for the smooth surface and
 one rough sample together (a single batched march: the smooth surface is carried as a zero
-profile), then redraws the displacement histories at the output nodes, on the DAF's scale
-``w / max |w_s|`` against the vehicle's position, the deck with the lane
+profile), then redraws the histories at the output nodes -- the deflection, or with the
+"output" control the bending moment there (:meth:`Explorer.outputs`) -- on the DAF's scale
+``w / max |w_s|`` (``M / max |M_s|``) against the vehicle's position, the deck with the lane
 (:func:`bvi_nb.plots.plot_mesh`) and a line with the DAFs. The rough sample is sample 0 of
 the chosen seed, the same profile :func:`bvi_nb.montecarlo.run` uses first, with the same
 time step, so its DAF equals the Monte Carlo run's ``daf[0]``.
