@@ -148,14 +148,11 @@ def moment_rows(bridge: Bridge, m: Member, position: float, order: int
     :func:`bending_rows` reads it, each element with its own (damaged) rigidity."""
     lines = bridge.x_nodes if m.axis == "x" else bridge.y_nodes
     sides = _sides(bridge, lines, position, "x" if m.axis == "x" else "y")
-    if len(sides) == 1:
-        dofs, weights = bending_rows(bridge, m, position, order)
-        return dofs, member_rigidity(bridge, m, position) * weights
     parts = []
     for e, off, h in sides:
         dofs, weights = _element_rows(bridge, m, e, off, h, order)
-        rigidity = member_rigidity(bridge, m, float(lines[e]) + 0.5 * h)
-        parts.append((dofs, rigidity * weights / len(sides)))
+        where = position if len(sides) == 1 else float(lines[e]) + 0.5 * h
+        parts.append((dofs, member_rigidity(bridge, m, where) * weights / len(sides)))
     return _merged(parts)
 
 

@@ -8,7 +8,7 @@ import numpy as np
 from scipy import stats
 
 from .. import roughness, simulate, validation, vehicles
-from ..montecarlo.execution import consume_in_order, executor_scope, progress_bar
+from ..montecarlo.execution import progress_bar, run_in_order
 from .identify import FrequencyEstimate, identify_frequency, residual
 from .spectra import _band, spectrum
 
@@ -176,14 +176,7 @@ def campaign(bridge, vehicle, *, speeds: tuple[float, float], n_passes: int,
         peaks.extend(found)
         resolution[0] = max(resolution[0], coarsest)
 
-    with executor_scope(executor) as pool:
-        if pool is None:
-            for task in tasks:
-                consume(*_run_passes(task))
-                if bar is not None:
-                    bar.update(task.count)
-        else:
-            consume_in_order(pool, _run_passes, tasks, consume, bar)
+    run_in_order(executor, _run_passes, tasks, consume, bar)
     if bar is not None:
         bar.close()
     return Campaign(speeds=draws, signal=signal, frequency=FrequencyEstimate(

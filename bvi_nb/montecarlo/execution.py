@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 
 __all__ = ["check_executor", "consume_in_order", "executor_scope", "exit_with_parent",
-           "open_executor", "progress_bar"]
+           "open_executor", "progress_bar", "run_in_order"]
 
 def progress_bar(total: int, enabled: bool, desc: str):
     if not enabled:
@@ -41,6 +41,20 @@ def consume_in_order(executor: Executor, work, tasks: list, consume, bar) -> Non
         while next_i in ready:  # accumulate in sample order only
             consume(*ready.pop(next_i))
             next_i += 1
+
+
+def run_in_order(executor, work, tasks: list, consume, bar) -> None:
+    """``work(task)`` of every task, in this process (``executor`` ``None`` or ``"none"``)
+    or on it (:func:`executor_scope`), each result ``consume``-d in task order; ``bar``, if
+    not None, advances by each task's ``count``."""
+    with executor_scope(executor) as pool:
+        if pool is None:
+            for task in tasks:
+                consume(*work(task))
+                if bar is not None:
+                    bar.update(task.count)
+        else:
+            consume_in_order(pool, work, tasks, consume, bar)
 
 
 def check_executor(executor) -> None:

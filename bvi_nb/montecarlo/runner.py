@@ -46,7 +46,7 @@ from ..simulate import (
 from ..simulate.speed import SpeedProfile, speed_record
 from .checkpoint import resume, save_checkpoint
 from .chunks import chunk_tasks, per_sample, run_chunk, warn_tensile
-from .execution import check_executor, consume_in_order, executor_scope, progress_bar
+from .execution import check_executor, progress_bar, run_in_order
 from .provenance import describe, fingerprint
 from .result import MonteCarloResult, Welford
 from .superposition import basis, samples
@@ -201,7 +201,7 @@ def run(
                                 path_length=plan.path_length, dx=dx, n_terms=n_terms,
                                 options=plan.options, coherence=coherence, track=track,
                                 serial=executor is not None)
-            _march_chunks(executor, tasks, state.consume, bar)
+            run_in_order(executor, run_chunk, tasks, state.consume, bar)
     finally:
         if bar is not None:
             bar.close()
@@ -214,18 +214,6 @@ def run(
         static=smooth.static_response, output_labels=smooth.output_labels, inputs=inputs,
         lift_off=state.samples["lift_off"], concurrent=state.samples.get("concurrent"),
     )
-
-
-def _march_chunks(executor, tasks, consume, bar) -> None:
-    """March ``tasks`` here or on ``executor`` and consume them in sample order."""
-    if executor is None:
-        for task in tasks:
-            consume(*run_chunk(task))
-            if bar is not None:
-                bar.update(task.count)
-    else:
-        with executor_scope(executor) as pool:
-            consume_in_order(pool, run_chunk, tasks, consume, bar)
 
 
 class _State:
