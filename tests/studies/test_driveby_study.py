@@ -212,32 +212,17 @@ def _edited(change) -> str:
 @pytest.mark.parametrize(("change", "key", "reason"),
                          [pytest.param(change, key, reason, id=f"{key}-{i}")
                           for i, (change, key, reason) in enumerate(BAD) if key is not None])
-def test_a_bad_drive_by_file_is_refused_with_its_key_path(tmp_path, capsys, change, key,
-                                                           reason):
-    path = write(tmp_path, _edited(change))
-    out = tmp_path / "out"
-    for argv in (["check", str(path)], ["run", str(path), "--out", str(out)],
-                 ["run", str(path), "--out", str(out), "--dry-run"]):
-        assert cli.main(argv) == 2
-        err = capsys.readouterr().err
-        assert str(path) in err and f": {key}:" in err, err
-        assert reason in err, err
-        assert not out.exists() and not (tmp_path / ".out.lock").exists()
+def test_a_bad_drive_by_file_is_refused_with_its_key_path(tmp_path, assert_refused, change,
+                                                           key, reason):
+    assert_refused(write(tmp_path, _edited(change)), key, reason)
 
 
 @pytest.mark.parametrize(("change", "key", "reason"),
                          [pytest.param(change, key, reason, id=f"{key}-{i}")
                           for i, (change, key, reason) in enumerate(PLAN_BAD)])
 def test_a_drive_by_spectrum_the_passes_cannot_give_is_refused_by_the_plan(
-        tmp_path, capsys, change, key, reason):
-    path = write(tmp_path, _edited(change))
-    out = tmp_path / "out"
-    for argv in (["run", str(path), "--out", str(out)],
-                 ["run", str(path), "--out", str(out), "--dry-run"]):
-        assert cli.main(argv) == 2
-        err = capsys.readouterr().err
-        assert f": {key}:" in err and reason in err, err
-        assert not out.exists() and not (tmp_path / ".out.lock").exists()
+        tmp_path, assert_refused, change, key, reason):
+    assert_refused(write(tmp_path, _edited(change)), key, reason, check=False)
 
 
 def test_the_valid_drive_by_variants_pass_check(tmp_path, capsys):

@@ -121,21 +121,13 @@ def _bad_cases():
 
 
 @pytest.mark.parametrize(("old", "new", "key", "reason"), list(_bad_cases()))
-def test_a_bad_file_is_refused_with_its_key_path_and_no_folder(tmp_path, capsys, old, new,
-                                                               key, reason):
+def test_a_bad_file_is_refused_with_its_key_path_and_no_folder(tmp_path, assert_refused, old,
+                                                               new, key, reason):
     text = SMALL.format(n_samples=5, chunk="")
     if reason == "needs 'linear'":
         text = text.replace('executor = "none"', 'executor = "none"\ncontact = "unilateral"')
     assert old in text
-    path = write(tmp_path, text.replace(old, new, 1))
-    out = tmp_path / "out"
-    for argv in (["check", str(path)], ["run", str(path), "--out", str(out)],
-                 ["run", str(path), "--out", str(out), "--dry-run"]):
-        assert cli.main(argv) == 2
-        err = capsys.readouterr().err
-        assert str(path) in err and f": {key}:" in err, err
-        assert reason in err, err
-        assert not out.exists() and not (tmp_path / ".out.lock").exists()
+    assert_refused(write(tmp_path, text.replace(old, new, 1)), key, reason)
 
 
 def test_the_valid_variants_pass_check(tmp_path, capsys):
